@@ -171,7 +171,9 @@ LIST_SECTIONS: dict[str, type] = {"patches": Patch}
 
 
 def _suggest(key: str, known) -> str:
-    close = difflib.get_close_matches(key, list(known), n=1, cutoff=0.5)
+    known = list(known)
+    close = difflib.get_close_matches(key, known, n=1, cutoff=0.5)
+    close = close or [k for k in known if k.startswith(key) or key.startswith(k.split("_")[0])]
     return f"; did you mean '{close[0]}'?" if close else f"; known keys: {', '.join(sorted(known))}"
 
 
