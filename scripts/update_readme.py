@@ -1,0 +1,82 @@
+"""Regenerate the generated blocks of README.md from the project's own code and scripts.
+
+A block is the text between ``<!-- BEGIN name -->`` and ``<!-- END name -->``. Run
+``.venv/bin/python scripts/update_readme.py`` after a change of defaults or models;
+``--check`` exits 1 if a deterministic block is stale (the test suite runs that check).
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import io
+import re
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+README = ROOT / "README.md"
+
+
+def _defaults() -> str:
+    text = (ROOT / "flexsim" / "defaults.toml").read_text()
+    return f"```toml\n{text.rstrip()}\n```"
+
+
+def _modes() -> str:
+    from flexsim.cli import main
+
+    from flexsim import config, eigen, fe
+
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        main(["modes"])
+    cfg = config.load()
+    omega = {}
+    for n in (cfg.sim.fe_elements, 2 * cfg.sim.fe_elements):
+        model = fe.assemble(cfg, cfg.beam.length_m / n)
+        omega[n] = eigen.natural_frequencies(model.M, model.K, 6)[0]
+    (n1, w1), (n2, w2) = omega.items()
+    change = float(abs(w1 / w2 - 1).max())
+    return (f"```\n$ flexsim modes\n{buf.getvalue().rstrip()}\n```\n\n"
+            f"Converged: doubling the mesh ({n1} -> {n2} as `sim.fe_elements`) changes no "
+            f"frequency of modes 1-6 by more than {change:.1e} (relative).")
+
+
+# name -> (producer, deterministic: checked by the tests)
+BLOCKS = {
+    "defaults": (_defaults, True),
+    "modes": (_modes, True),
+}
+
+
+def render(text: str, names=None) -> str:
+    for name, (producer, _) in BLOCKS.items():
+        if names is not None and name not in names:
+            continue
+        pattern = re.compile(rf"(<!-- BEGIN {name} -->).*?(<!-- END {name} -->)", re.S)
+        if not pattern.search(text):
+            raise SystemExit(f"README.md has no block '{name}'")
+        text = pattern.sub(lambda m: f"{m.group(1)}\n{producer()}\n{m.group(2)}", text)
+    return text
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--check", action="store_true", help="exit 1 if a deterministic block is stale")
+    args = ap.parse_args()
+    old = README.read_text()
+    if args.check:
+        names = [n for n, (_, det) in BLOCKS.items() if det]
+        if render(old, names) != old:
+            print("README.md is stale: run scripts/update_readme.py", file=sys.stderr)
+            return 1
+        return 0
+    new = render(old)
+    README.write_text(new)
+    print("README.md updated" if new != old else "README.md already up to date")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
