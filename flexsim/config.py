@@ -135,6 +135,10 @@ class Sim:
     timestep_s: float = _f(positive)
     bodies: int = _f(at_least(2), "rigid bodies in the MuJoCo chain")
     fe_elements: int = _f(at_least(1), "FE mesh: maximum element length is length_m / fe_elements")
+    fe_modes: int = _f(at_least(1), "clamped modes kept by the FE time-domain model (fe_sim)",
+                       default=10)
+    settle_band_m: float = _f(positive, "settling band on |tip deflection| (metrics)",
+                              default=0.005)
 
 
 @dataclass(frozen=True)
