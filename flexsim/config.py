@@ -142,6 +142,17 @@ class Sim:
 
 
 @dataclass(frozen=True)
+class Chain:
+    """The MuJoCo chain (docs/chain.md): stiffness tuning and integrator."""
+
+    tuned: bool = _f(anything, "tune hinge stiffnesses to the FE frequencies (false: bar chain)",
+                     default=True)
+    tune_modes: int = _f(at_least(1), "natural frequencies matched to FE by the tuning", default=3)
+    integrator: str = _f(one_of("implicitfast", "implicit", "Euler", "RK4", "discrete"),
+                         "MuJoCo integrator of the chain", default="implicitfast")
+
+
+@dataclass(frozen=True)
 class Config:
     beam: Beam
     pzt: Pzt
@@ -149,6 +160,7 @@ class Config:
     hub: Hub
     maneuver: Maneuver
     sim: Sim
+    chain: Chain
 
     def patch_intervals(self) -> list[tuple[float, float]]:
         """``[(start_m, end_m), ...]`` of every patch, in configuration order."""
@@ -167,6 +179,7 @@ SECTIONS: dict[str, type] = {
     "hub": Hub,
     "maneuver": Maneuver,
     "sim": Sim,
+    "chain": Chain,
 }
 LIST_SECTIONS: dict[str, type] = {"patches": Patch}
 
