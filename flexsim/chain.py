@@ -1,0 +1,472 @@
+"""The MuJoCo link: a chain of rigid bodies on hinges, built as MJCF with dm_control.mjcf.
+
+Frames and units. The world z axis is the hub axis. In the hub frame (body ``hub``) the undeformed
+link lies along +x from the hub axis (x = 0) to the free end (x = ``beam.length_m``); it bends in
+the x-y plane (thickness along y, width along z). Angles in rad, lengths in m, SI throughout.
+
+Model (names are a contract; others drive this model):
+
+- body ``hub`` with joint ``hub`` (hinge about z) and its own inertia ``hub.inertia_kg_m2``;
+  actuator ``hub``: a MuJoCo ``position`` actuator, ``kp = hub.kp_nm_per_rad``,
+  ``kv = hub.kv_nms_per_rad``, ``ctrl`` = desired hub angle (rad). It is the PD law (2.39)
+  ``u = kp (theta_d - theta) - kv theta'``; its velocity term is integrated implicitly by
+  ``implicitfast``.
+- bodies ``seg1`` .. ``segN`` (N = ``sim.bodies``), joints ``hinge1`` .. ``hingeN`` about z;
+  ``hinge1`` is the root (hub to seg1, at x = 0), ``hinge{j}`` sits at node j-1. Node positions
+  ``x_0 = 0 < ... < x_N = L`` include every patch edge (:func:`segment_nodes`).
+- tendons and actuators ``pzt1``, ``pzt2``, ... in configuration order. Tendon ``pzt{i}`` is a
+  fixed tendon over the hinges at the patch's nodes ``s_i <= x_j <= e_i`` with coefficients
+  ``w_ij`` (:func:`patch_weights`; 1 on hinges strictly inside a patch of uniform section,
+  a fraction at its edges, so that the static per-volt response equals the FE one). Actuator
+  ``pzt{i}``: ``general`` on that tendon, ``gear = c`` (:func:`flexsim.section.moment_constant`,
+  Eq. 2.19), ``gainprm[0] = 1``, ``biastype = affine``, ``biasprm = 0 0 0``,
+  ``ctrlrange = forcerange = +-pzt.max_voltage_v``. Control and actuator force are the patch
+  voltage V; the generalised force is ``c V w_i`` (the chain's form of the virtual work 2.17).
+  Setting ``biasprm[2] = -k_A / c`` makes ``V = ctrl - k_A * (tendon velocity)``, an actuator
+  velocity term that ``implicitfast`` integrates implicitly (errata), saturated by forcerange.
+- sites: ``node0`` .. ``nodeN`` at the nodes (``nodeN`` is the free end), ``tip`` (free end, on
+  the centreline), ``pzt{i}_start`` / ``pzt{i}_end`` at the patch edges.
+- sensors (``data.sensordata``; read them by name): ``hub_angle`` (jointpos), ``hub_rate``
+  (jointvel), ``pzt{i}_a`` (tendonvel: the A signal), ``pzt{i}_rot`` (tendonpos),
+  ``tip_pos`` and ``node{j}_pos`` (framepos in the hub frame, 3 values each).
+
+Signals. :class:`ChainSignals` reads them as arrays. The L signal, ``d/dt`` of the hub-frame y of
+``pzt{i}_end`` minus that of ``pzt{i}_start`` (the FE's ``l_i^T d'``), is computed from ``qvel``
+with the site Jacobians (``mj_jacSite``), rotated into the hub frame, hub column dropped: exact
+(not linearised) for the chain. See docs/chain.md for why not a framelinvel sensor.
+
+API:
+
+- ``segment_nodes(cfg) -> (N+1,)`` node positions, m.
+- ``chain_params(cfg, tuned=None) -> ChainParams`` (nodes, masses, COMs, inertias, stiffnesses,
+  patch weights, tuning residual).
+- ``build_mjcf(cfg, tuned=None, locked_hub=False, params=None) -> mjcf.RootElement``.
+- ``build_model(cfg, tuned=None, locked_hub=False) -> (mujoco.MjModel, ChainInfo)``.
+- ``chain_frequencies(cfg, n_modes, tuned=None) -> (n_modes,)`` rad/s, hub locked, from the
+  MuJoCo mass matrix and joint stiffness (:mod:`flexsim.crosscheck`).
+- ``ChainSignals(model)``: ``hub_angle(data)``, ``hub_rate(data)``, ``a_signal(data)`` (p,),
+  ``l_signal(data)`` (p,), ``tip_deflection(data)`` (hub-frame y of ``tip``, m),
+  ``tip_position(data)`` (2,), ``node_positions(data)`` ((N+1, 2), hub frame), ``hinge_qpos``,
+  ``hinge_qvel`` index arrays, ``pzt_actuator_ids`` (p,), ``hub_actuator_id``.
+
+With ``locked_hub=True`` the hub body is welded to the world (no joint ``hub``, no actuator
+``hub``, no hub sensors): the clamped link of the FE model, used by the cross-checks.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import mujoco  # noqa: E402
+from dm_control import mjcf  # noqa: E402
+
+from .config import Config, ConfigError  # noqa: E402
+from .section import bare_section, moment_constant  # noqa: E402
+
+STEEL_RGBA = (0.62, 0.64, 0.68, 1.0)
+PZT_RGBA = (0.95, 0.55, 0.10, 1.0)
+HUB_RGBA = (0.20, 0.25, 0.35, 1.0)
+HUB_MASS_KG = 1.0  # on its own axis, so it has no effect on the motion; only the inertia counts
+
+
+# --- geometry and sections ------------------------------------------------------------------
+
+
+def segment_nodes(cfg: Config) -> np.ndarray:
+    """Node positions ``x_0 = 0 < ... < x_N = L`` (m), N = ``sim.bodies``.
+
+    Every patch edge is a node. Between consecutive breakpoints (0, patch edges, L) the segments
+    are equal; the counts are chosen greedily to minimise the longest segment (each interval gets
+    at least one). Segments are then near the nominal ``L/N``; only an interval that is itself
+    shorter than ``L/(2N)`` (e.g. a tiny gap between two patches) gives a shorter one.
+    """
+    length, n = cfg.beam.length_m, cfg.sim.bodies
+    tol = 1e-12 * length
+    raw = sorted({0.0, length, *(x for iv in cfg.patch_intervals() for x in iv)})
+    breaks = [raw[0]]
+    for x in raw[1:]:
+        if x - breaks[-1] > tol:
+            breaks.append(x)
+    breaks[-1] = length
+    gaps = np.diff(breaks)
+    if len(gaps) > n:
+        raise ConfigError(
+            f"sim.bodies = {n}: the patch layout has {len(gaps)} intervals between patch edges; "
+            f"must be >= {len(gaps)}")
+    h = length / n
+    counts = np.maximum(1, np.floor(gaps / h + 1e-9)).astype(int)
+    while counts.sum() > n:  # remove from the interval whose segments are shortest
+        can = np.nonzero(counts > 1)[0]
+        counts[can[np.argmin(gaps[can] / counts[can])]] -= 1
+    while counts.sum() < n:  # add to the interval whose segments are longest
+        counts[np.argmax(gaps / counts)] += 1
+    nodes = [0.0]
+    for a, b, k in zip(breaks, breaks[1:], counts):
+        nodes.extend(a + (b - a) * np.arange(1, k + 1) / k)
+    nodes = np.asarray(nodes)
+    nodes[-1] = length
+    return nodes
+
+
+def _layers(cfg: Config, covered: bool):
+    """Layers of the cross-section as (density, width, thickness, y-centre)."""
+    b, p = cfg.beam, cfg.pzt
+    out = [(b.density_kg_m3, b.width_m, b.thickness_m, 0.0)]
+    if covered:
+        off = 0.5 * (b.thickness_m + p.thickness_m)
+        out.append((p.density_kg_m3, p.width_m, p.thickness_m, off))
+        if p.faces == 2:
+            out.append((p.density_kg_m3, p.width_m, p.thickness_m, -off))
+    return out
+
+
+def _pieces(cfg: Config, a: float, b: float):
+    """Split ``[a, b]`` into pieces ``(u, v, patch index or -1)`` of uniform section."""
+    cuts = sorted({a, b, *(x for iv in cfg.patch_intervals() for x in iv if a < x < b)})
+    out = []
+    for u, v in zip(cuts, cuts[1:]):
+        mid = 0.5 * (u + v)
+        idx = next((i for i, (s, e) in enumerate(cfg.patch_intervals()) if s < mid < e), -1)
+        out.append((u, v, idx))
+    return out
+
+
+@dataclass(frozen=True)
+class SegmentInertia:
+    """Per segment (N,): mass (kg), COM in the segment frame (x, y) (m), principal moments about
+    the COM (Ixx, Iyy, Izz) (kg m^2), the body frame at the segment's hub-side node."""
+
+    mass_kg: np.ndarray
+    com_m: np.ndarray       # (N, 2)
+    inertia_kg_m2: np.ndarray  # (N, 3)
+
+
+def segment_inertia(cfg: Config, nodes: np.ndarray) -> SegmentInertia:
+    """Mass and rotational inertia of each segment from its real section, integrated piece by piece
+    (steel, plus the PZT layers where a patch covers part or all of it)."""
+    n = len(nodes) - 1
+    mass, com, inertia = np.zeros(n), np.zeros((n, 2)), np.zeros((n, 3))
+    for j in range(n):
+        a, b = nodes[j], nodes[j + 1]
+        parts = []  # (m, xc, yc, Ix_own, Iy_own, Iz_own) of each layer piece about its own centre
+        for u, v, idx in _pieces(cfg, a, b):
+            for rho, w, t, y in _layers(cfg, idx >= 0):
+                m = rho * w * t * (v - u)
+                ln = v - u
+                parts.append((m, 0.5 * (u + v) - a, y, m * (t**2 + w**2) / 12,
+                              m * (ln**2 + w**2) / 12, m * (ln**2 + t**2) / 12))
+        p = np.array(parts)
+        m_tot = p[:, 0].sum()
+        xc, yc = (p[:, 0] * p[:, 1]).sum() / m_tot, (p[:, 0] * p[:, 2]).sum() / m_tot
+        dx, dy = p[:, 1] - xc, p[:, 2] - yc
+        mass[j] = m_tot
+        com[j] = xc, yc
+        inertia[j] = ((p[:, 3] + p[:, 0] * dy**2).sum(), (p[:, 4] + p[:, 0] * dx**2).sum(),
+                      (p[:, 5] + p[:, 0] * (dx**2 + dy**2)).sum())
+    return SegmentInertia(mass, com, inertia)
+
+
+def _compliance(cfg: Config, a: float, b: float, patch: int | None = None) -> float:
+    """``int_a^b dx / EI(x)`` (1/(N m)); with ``patch`` given, only the part inside that patch."""
+    from .section import patch_section
+
+    ei_b = bare_section(cfg).ei_nm2
+    ei_p = patch_section(cfg).ei_nm2 if cfg.patches else ei_b
+    total = 0.0
+    for u, v, idx in _pieces(cfg, a, b):
+        if patch is None or idx == patch:
+            total += (v - u) / (ei_p if idx >= 0 else ei_b)
+    return total
+
+
+def hinge_regions(nodes: np.ndarray) -> np.ndarray:
+    """(N, 2): the stretch of beam each hinge stands for, from the midpoint of the segment before
+    it (or the hub, x = 0, for the root) to the midpoint of the segment after it."""
+    mid = 0.5 * (nodes[:-1] + nodes[1:])
+    lo = np.concatenate([[nodes[0]], mid[:-1]])
+    return np.stack([lo, mid], axis=1)
+
+
+def bar_chain_stiffness(cfg: Config, nodes: np.ndarray) -> np.ndarray:
+    """Untuned hinge stiffnesses (N,) N m/rad: ``k_j = 1 / int_{region j} dx/EI`` (series average).
+
+    For a uniform beam this is EI over the mean of the two adjacent segment lengths, and 2EI/l_1
+    at the root (errata: the root region is half a segment long).
+    """
+    return np.array([1.0 / _compliance(cfg, a, b) for a, b in hinge_regions(nodes)])
+
+
+def patch_weights(cfg: Config, nodes: np.ndarray, stiffness: np.ndarray) -> np.ndarray:
+    """(p, N) tendon coefficients ``w_ij = k_j int_{region j within patch i} dx / EI``.
+
+    A constant patch moment ``m = c V`` bends the FE beam with curvature m/EI over the patch only.
+    With generalised force ``c V w_ij`` on hinge j the static hinge angle is
+    ``q_j = c V w_ij / k_j = c V int_{region j within patch} dx/EI``: exactly the FE curvature
+    integrated over the part of hinge j's region inside the patch. So the static tip slope per
+    volt equals the FE one for any stiffnesses, and the tip deflection too when the patch's
+    hinges are spread symmetrically over it (see tests/test_chain.py). For untuned stiffness a
+    hinge wholly inside a uniform patch gets w = 1; an edge hinge gets the fraction of its
+    compliance that lies inside the patch.
+    """
+    regions = hinge_regions(nodes)
+    w = np.zeros((len(cfg.patches), len(nodes) - 1))
+    for i in range(len(cfg.patches)):
+        for j, (a, b) in enumerate(regions):
+            w[i, j] = stiffness[j] * _compliance(cfg, a, b, patch=i)
+    return w
+
+
+@dataclass(frozen=True)
+class ChainParams:
+    """Everything the MJCF is built from; ``tuned`` says whether the stiffnesses were tuned,
+    ``tune_residual`` is the relative frequency error of the tuned modes vs FE (empty if not)."""
+
+    nodes_m: np.ndarray          # (N+1,)
+    inertia: SegmentInertia
+    stiffness_nm_per_rad: np.ndarray  # (N,)
+    patch_weights: np.ndarray    # (p, N)
+    tuned: bool
+    tune_residual: np.ndarray    # (K,) omega_chain / omega_FE - 1 of the tuned modes
+
+    @property
+    def n_bodies(self) -> int:
+        return len(self.nodes_m) - 1
+
+
+def _tuned(cfg: Config, tuned: bool | None) -> bool:
+    return cfg.chain.tuned if tuned is None else bool(tuned)
+
+
+def chain_params(cfg: Config, tuned: bool | None = None,
+                 tune_modes: int | None = None) -> ChainParams:
+    """Bar-chain parameters of ``cfg``'s link, with the stiffnesses tuned to the FE model
+    (:mod:`flexsim.chain_tuning`, ``tune_modes`` defaults to ``chain.tune_modes``) when
+    ``tuned`` (None: ``chain.tuned`` of the configuration)."""
+    tuned = _tuned(cfg, tuned)
+    nodes = segment_nodes(cfg)
+    inertia = segment_inertia(cfg, nodes)
+    k = bar_chain_stiffness(cfg, nodes)
+    residual = np.zeros(0)
+    if tuned:
+        from . import chain_tuning
+
+        k, residual = chain_tuning.tune_stiffness(cfg, nodes, inertia, k, tune_modes)
+    return ChainParams(nodes, inertia, k, patch_weights(cfg, nodes, k), tuned, residual)
+
+
+# --- MJCF -------------------------------------------------------------------------------------
+
+
+def build_mjcf(cfg: Config, tuned: bool | None = None, locked_hub: bool = False,
+               params: ChainParams | None = None) -> mjcf.RootElement:
+    """The link as an MJCF tree (see the module docstring for names, frames and units).
+
+    ``tuned``: None takes ``chain.tuned`` from the configuration; ``params`` (from
+    :func:`chain_params`) overrides both."""
+    par = params if params is not None else chain_params(cfg, tuned)
+    b, p = cfg.beam, cfg.pzt
+    c = moment_constant(cfg)
+    root = mjcf.RootElement(model="flexible_link")
+    root.compiler.angle = "radian"
+    root.option.timestep = cfg.sim.timestep_s
+    root.option.integrator = cfg.chain.integrator
+    root.default.geom.contype = 0
+    root.default.geom.conaffinity = 0
+    root.default.site.size = [0.004]
+    root.default.site.rgba = [0.1, 0.6, 0.9, 1.0]
+
+    hub = root.worldbody.add("body", name="hub")
+    if not locked_hub:
+        hub.add("joint", name="hub", type="hinge", axis=[0, 0, 1], pos=[0, 0, 0])
+    j_hub = cfg.hub.inertia_kg_m2
+    hub.add("inertial", pos=[0, 0, 0], mass=HUB_MASS_KG, diaginertia=[j_hub, j_hub, j_hub])
+    hub.add("geom", name="hub", type="cylinder", size=[0.03, 0.02], rgba=HUB_RGBA, mass=0)
+
+    nodes = par.nodes_m
+    intervals = cfg.patch_intervals()
+    parent, x_prev = hub, 0.0
+    for j in range(par.n_bodies):
+        a, e = nodes[j], nodes[j + 1]
+        seg = parent.add("body", name=f"seg{j + 1}", pos=[a - x_prev, 0, 0])
+        seg.add("joint", name=f"hinge{j + 1}", type="hinge", axis=[0, 0, 1], pos=[0, 0, 0],
+                stiffness=float(par.stiffness_nm_per_rad[j]), springref=0)
+        com = par.inertia.com_m[j]
+        seg.add("inertial", pos=[com[0], com[1], 0], mass=float(par.inertia.mass_kg[j]),
+                diaginertia=par.inertia.inertia_kg_m2[j].tolist())
+        seg.add("geom", type="box", size=[(e - a) / 2, b.thickness_m / 2, b.width_m / 2],
+                pos=[(e - a) / 2, 0, 0], rgba=STEEL_RGBA, mass=0)
+        for u, v, idx in _pieces(cfg, a, e):
+            if idx < 0:
+                continue
+            off = 0.5 * (b.thickness_m + p.thickness_m)
+            for sign in ((1, -1) if p.faces == 2 else (1,)):
+                seg.add("geom", type="box", size=[(v - u) / 2, p.thickness_m / 2, p.width_m / 2],
+                        pos=[0.5 * (u + v) - a, sign * off, 0], rgba=PZT_RGBA, mass=0)
+        seg.add("site", name=f"node{j}", pos=[0, 0, 0])
+        for i, (s, en) in enumerate(intervals):
+            if abs(s - a) <= 1e-12 * b.length_m:
+                seg.add("site", name=f"pzt{i + 1}_start", pos=[0, 0, 0], rgba=PZT_RGBA)
+            if abs(en - e) <= 1e-12 * b.length_m:
+                seg.add("site", name=f"pzt{i + 1}_end", pos=[e - a, 0, 0], rgba=PZT_RGBA)
+        if j == par.n_bodies - 1:
+            seg.add("site", name=f"node{j + 1}", pos=[e - a, 0, 0])
+            seg.add("site", name="tip", pos=[e - a, 0, 0], rgba=[0.9, 0.1, 0.1, 1.0])
+        parent, x_prev = seg, a
+
+    if not locked_hub:
+        root.actuator.add("position", name="hub", joint="hub", kp=cfg.hub.kp_nm_per_rad,
+                          kv=cfg.hub.kv_nms_per_rad)
+    vmax = p.max_voltage_v
+    for i in range(len(cfg.patches)):
+        ten = root.tendon.add("fixed", name=f"pzt{i + 1}")
+        for j in np.nonzero(par.patch_weights[i])[0]:
+            ten.add("joint", joint=f"hinge{j + 1}", coef=float(par.patch_weights[i, j]))
+        root.actuator.add("general", name=f"pzt{i + 1}", tendon=f"pzt{i + 1}", gear=[c],
+                          gainprm=[1], biastype="affine", biasprm=[0, 0, 0], ctrllimited=True,
+                          ctrlrange=[-vmax, vmax], forcelimited=True, forcerange=[-vmax, vmax])
+
+    if not locked_hub:
+        root.sensor.add("jointpos", name="hub_angle", joint="hub")
+        root.sensor.add("jointvel", name="hub_rate", joint="hub")
+    for i in range(len(cfg.patches)):
+        root.sensor.add("tendonvel", name=f"pzt{i + 1}_a", tendon=f"pzt{i + 1}")
+        root.sensor.add("tendonpos", name=f"pzt{i + 1}_rot", tendon=f"pzt{i + 1}")
+    root.sensor.add("framepos", name="tip_pos", objtype="site", objname="tip",
+                    reftype="body", refname="hub")
+    for j in range(par.n_bodies + 1):
+        root.sensor.add("framepos", name=f"node{j}_pos", objtype="site", objname=f"node{j}",
+                        reftype="body", refname="hub")
+    return root
+
+
+@dataclass(frozen=True)
+class ChainInfo:
+    """What :func:`build_model` built: its parameters and whether the hub is locked."""
+
+    params: ChainParams
+    locked_hub: bool
+    moment_constant_nm_per_v: float
+
+    @property
+    def n_bodies(self) -> int:
+        return self.params.n_bodies
+
+    @property
+    def tuned(self) -> bool:
+        return self.params.tuned
+
+
+def build_model(cfg: Config, tuned: bool | None = None, locked_hub: bool = False,
+                params: ChainParams | None = None):
+    """Compile the link: returns ``(mujoco.MjModel, ChainInfo)``."""
+    par = params if params is not None else chain_params(cfg, tuned)
+    root = build_mjcf(cfg, tuned, locked_hub, par)
+    model = mujoco.MjModel.from_xml_string(root.to_xml_string())
+    return model, ChainInfo(par, locked_hub, moment_constant(cfg))
+
+
+def chain_frequencies(cfg: Config, n_modes: int, tuned: bool | None = None) -> np.ndarray:
+    """First ``n_modes`` natural frequencies (rad/s) of the chain at rest, hub locked, from
+    MuJoCo's mass matrix (``mj_fullM``) and joint stiffness."""
+    from .crosscheck import mass_matrix_frequencies
+
+    model, _ = build_model(cfg, tuned, locked_hub=True)
+    return mass_matrix_frequencies(model, n_modes)
+
+
+# --- signals ----------------------------------------------------------------------------------
+
+
+class ChainSignals:
+    """Reads the model's signals from ``data`` as NumPy arrays (hub frame, SI).
+
+    ``model``: a model built by :func:`build_model`. Every method takes the ``mujoco.MjData``
+    after ``mj_forward``/``mj_step`` (positions and site frames current).
+    """
+
+    def __init__(self, model: mujoco.MjModel):
+        self.model = model
+        name = lambda t, n: mujoco.mj_name2id(model, t, n)  # noqa: E731
+        J, S, A, B, T = (mujoco.mjtObj.mjOBJ_JOINT, mujoco.mjtObj.mjOBJ_SITE,
+                         mujoco.mjtObj.mjOBJ_ACTUATOR, mujoco.mjtObj.mjOBJ_BODY,
+                         mujoco.mjtObj.mjOBJ_TENDON)
+        self.hub_joint_id = name(J, "hub")
+        self.hub_actuator_id = name(A, "hub")
+        self.hub_body_id = name(B, "hub")
+        n_seg = sum(1 for j in range(model.njnt) if model.joint(j).name.startswith("hinge"))
+        hinges = [name(J, f"hinge{j + 1}") for j in range(n_seg)]
+        self.hinge_qpos = np.array([model.jnt_qposadr[j] for j in hinges])
+        self.hinge_qvel = np.array([model.jnt_dofadr[j] for j in hinges])
+        n_p = 0
+        while name(T, f"pzt{n_p + 1}") >= 0:
+            n_p += 1
+        self.pzt_tendon_ids = np.array([name(T, f"pzt{i + 1}") for i in range(n_p)], int)
+        self.pzt_actuator_ids = np.array([name(A, f"pzt{i + 1}") for i in range(n_p)], int)
+        self._start = [name(S, f"pzt{i + 1}_start") for i in range(n_p)]
+        self._end = [name(S, f"pzt{i + 1}_end") for i in range(n_p)]
+        self.tip_site_id = name(S, "tip")
+        self.node_site_ids = np.array([name(S, f"node{j}") for j in range(n_seg + 1)])
+        self._jac = np.zeros((2, 3, model.nv))
+
+    def _hub_frame(self, data):
+        return data.xpos[self.hub_body_id], data.xmat[self.hub_body_id].reshape(3, 3)
+
+    def hub_angle(self, data) -> float:
+        """Hub angle theta (rad); 0 when the hub is locked."""
+        return float(data.qpos[self.model.jnt_qposadr[self.hub_joint_id]]) \
+            if self.hub_joint_id >= 0 else 0.0
+
+    def hub_rate(self, data) -> float:
+        """Hub rate theta' (rad/s); 0 when the hub is locked."""
+        return float(data.qvel[self.model.jnt_dofadr[self.hub_joint_id]]) \
+            if self.hub_joint_id >= 0 else 0.0
+
+    def a_signal(self, data) -> np.ndarray:
+        """(p,) relative rotation rate of each patch's ends, the tendon velocity (rad/s)."""
+        return data.ten_velocity[self.pzt_tendon_ids].copy()
+
+    def l_signal(self, data) -> np.ndarray:
+        """(p,) relative transverse velocity of each patch's ends in the hub frame (m/s):
+        ``d/dt [y_hub(end) - y_hub(start)]``, from the site Jacobians (hub column excluded)."""
+        _, rot = self._hub_frame(data)
+        out = np.zeros(len(self._start))
+        for i, (s, e) in enumerate(zip(self._start, self._end)):
+            mujoco.mj_jacSite(self.model, data, self._jac[0], None, e)
+            mujoco.mj_jacSite(self.model, data, self._jac[1], None, s)
+            rel = rot.T @ (self._jac[0] - self._jac[1])
+            out[i] = rel[1, self.hinge_qvel] @ data.qvel[self.hinge_qvel]
+        return out
+
+    def positions_hub_frame(self, data, site_ids) -> np.ndarray:
+        """(k, 3) positions of the given sites in the hub frame (m)."""
+        origin, rot = self._hub_frame(data)
+        return (data.site_xpos[site_ids] - origin) @ rot
+
+    def tip_position(self, data) -> np.ndarray:
+        """(2,) tip (x, y) in the hub frame (m)."""
+        return self.positions_hub_frame(data, [self.tip_site_id])[0, :2]
+
+    def tip_deflection(self, data) -> float:
+        """Tip transverse deflection: hub-frame y of site ``tip`` (m)."""
+        return float(self.tip_position(data)[1])
+
+    def node_positions(self, data) -> np.ndarray:
+        """((N+1), 2) node (x, y) in the hub frame (m), hub to tip."""
+        return self.positions_hub_frame(data, self.node_site_ids)[:, :2]
+
+
+def nominal_length(cfg: Config) -> float:
+    """Nominal segment length ``L / N`` (m)."""
+    return cfg.beam.length_m / cfg.sim.bodies
+
+
+__all__ = [
+    "ChainInfo", "ChainParams", "ChainSignals", "SegmentInertia", "bar_chain_stiffness",
+    "build_mjcf", "build_model", "chain_frequencies", "chain_params", "hinge_regions",
+    "nominal_length", "patch_weights", "segment_inertia", "segment_nodes",
+]

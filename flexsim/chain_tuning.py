@@ -1,0 +1,103 @@
+"""Tuning the chain's hinge stiffnesses so its first K natural frequencies equal the FE model's.
+
+NumPy/SciPy only. The chain is linearised at rest with the hub locked. Hinge j sits at x_j;
+segment i (mass m_i, COM ``(X_i, Y_i)`` in the hub frame, inertia Izz_i about its COM) turns with
+``omega_i = sum_{j <= i} q_j'``, so the kinetic energy ``1/2 q'^T M q'`` has
+
+    M_jk = sum_{i >= max(j, k)} [ Izz_i + m_i ((X_i - x_j)(X_i - x_k) + Y_i^2) ]
+
+and the potential ``1/2 q^T diag(k) q``. (``flexsim.crosscheck`` checks this M against MuJoCo's
+``mj_fullM``.)
+
+Method. With mass-normalised modes ``phi`` of ``diag(k) phi = omega^2 M phi``,
+``d(omega_n^2)/d k_j = phi_jn^2``, so ``d log omega_n / d log k_j = k_j phi_jn^2 / (2 omega_n^2)``.
+Gauss-Newton in ``z = log k`` for the K equations ``log(omega_n / omega_n^FE) = 0`` with the
+minimum-norm step (pseudo-inverse) returns the stiffness set *closest to the bar chain* in
+log-stiffness that matches the K frequencies: the physics of the bar chain is kept and only
+the discretisation error of the first K modes is removed. Segment inertias are left as built
+(from the real section); docs/chain.md shows what stiffness alone buys.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg
+
+from . import fe
+from .config import Config
+
+TUNE_MODES_DEFAULT = 3
+
+
+def chain_mass_matrix(nodes: np.ndarray, inertia) -> np.ndarray:
+    """(N, N) mass matrix of the chain at rest, hub locked (see the module docstring).
+
+    ``nodes``: (N+1,) node positions (m); ``inertia``: :class:`flexsim.chain.SegmentInertia`.
+    """
+    x = nodes[:-1]                               # hinge positions
+    X = x + inertia.com_m[:, 0]                  # COM x of each segment (hub frame)
+    Y = inertia.com_m[:, 1]
+    m, izz = inertia.mass_kg, inertia.inertia_kg_m2[:, 2]
+    n = len(x)
+    M = np.zeros((n, n))
+    for i in range(n):  # segment i moves with hinges 0..i
+        r = X[i] - x[: i + 1]
+        M[: i + 1, : i + 1] += izz[i] + m[i] * (np.outer(r, r) + Y[i] ** 2)
+    return M
+
+
+def chain_modes(M: np.ndarray, k: np.ndarray, n_modes: int):
+    """Frequencies (rad/s, ascending) and mass-normalised shapes (N, n_modes) of
+    ``diag(k) phi = omega^2 M phi``, in flexibility form (accurate for the low modes): the largest
+    eigenvalues ``1/omega^2`` of ``K^-1/2 M K^-1/2``."""
+    s = 1.0 / np.sqrt(k)
+    lam, v = np.linalg.eigh(s[:, None] * M * s[None, :])
+    lam, v = lam[::-1][:n_modes], v[:, ::-1][:, :n_modes]
+    return 1.0 / np.sqrt(lam), s[:, None] * v / np.sqrt(lam)[None, :]
+
+
+def fe_targets(cfg: Config, n_modes: int) -> np.ndarray:
+    """The FE model's first ``n_modes`` natural frequencies (rad/s), mesh of ``sim.fe_elements``.
+
+    Solved in flexibility form: with ``K = L L^T``, the largest eigenvalues ``1/omega^2`` of
+    ``L^-1 M L^-T``. The stiffness form (``eigh(K, M)``) carries a relative error of about
+    ``eps cond(K)`` ~ 1e-6 on the first mode here (cond(K) ~ 3e9 at 80 elements), which would
+    be most of a 1e-6 tuning tolerance; the flexibility form is accurate to ~1e-14.
+    """
+    model = fe.assemble(cfg)
+    L = np.linalg.cholesky(model.K)
+    Li = scipy.linalg.solve_triangular(L, np.eye(len(L)), lower=True)
+    lam = np.linalg.eigvalsh(Li @ model.M @ Li.T)[::-1][:n_modes]
+    return 1.0 / np.sqrt(lam)
+
+
+def tune_stiffness(cfg: Config, nodes: np.ndarray, inertia, k0: np.ndarray,
+                   n_modes: int | None = None, max_iter: int = 50, tol: float = 1e-12):
+    """Tuned stiffnesses (N,) N m/rad and the residual ``omega/omega_FE - 1`` (n_modes,).
+
+    ``n_modes`` defaults to ``chain.tune_modes`` of the configuration when present, else 3; it
+    cannot exceed the number of hinges. Raises ``RuntimeError`` if Gauss-Newton does not reach
+    ``tol`` in ``max_iter`` iterations (it converges quadratically in a handful).
+    """
+    if n_modes is None:
+        chain = getattr(cfg, "chain", None)
+        n_modes = chain.tune_modes if chain is not None else TUNE_MODES_DEFAULT
+    n_modes = min(n_modes, len(k0))
+    target = fe_targets(cfg, n_modes)
+    M = chain_mass_matrix(nodes, inertia)
+    z0 = np.log(k0)
+    z = z0.copy()
+    for _ in range(max_iter):
+        k = np.exp(z)
+        omega, phi = chain_modes(M, k, n_modes)
+        r = np.log(omega / target)
+        if np.max(np.abs(r)) < tol:
+            break
+        J = (k[None, :] * phi.T**2) / (2.0 * omega[:, None] ** 2)
+        # Newton step towards r = 0 that keeps z as close to z0 as the K equations allow.
+        z = z0 + np.linalg.pinv(J) @ (J @ (z - z0) - r)
+    else:
+        raise RuntimeError(f"stiffness tuning did not converge: residual {np.max(np.abs(r)):.3g}")
+    k = np.exp(z)
+    omega, _ = chain_modes(M, k, n_modes)
+    return k, omega / target - 1.0
