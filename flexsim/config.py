@@ -153,6 +153,39 @@ class Chain:
 
 
 @dataclass(frozen=True)
+class Sensing:
+    """The experiment's sensing chain (section 5.2, App. B; docs/experiment.md). Used by
+    ``flexsim simulate --scenario experiment``. Curvatures in 1/m; see flexsim.sensing."""
+
+    zones: int = _f(at_least(1), "ShapeTape sensing zones, equal, over the link (thesis: 7)")
+    sample_rate_hz: float = _f(positive, "sampling and control update rate (thesis: 100 Hz)")
+    curvature_noise_per_m: float = _f(nonnegative, "white noise std of each zone reading, 1/m")
+    curvature_bias_per_m: float = _f(nonnegative, "std of each zone's constant bias, 1/m")
+    curvature_quantum_per_m: float = _f(nonnegative, "resolution of a zone reading, 1/m (0: none)")
+    differentiator_taps: int = _f(at_least(2), "samples in the least-squares FIR differentiator")
+    differentiator_order: int = _f(at_least(1), "degree of its polynomial fit")
+    filter_cutoff_hz: float = _f(positive, "Butterworth low-pass cut-off (thesis: 30 Hz)")
+    filter_order: int = _f(at_least(0), "Butterworth order (0: no filter)")
+    delay_s: float = _f(nonnegative, "transport delay of the half-duplex serial link, s")
+    seed: int = _f(at_least(0), "random seed of the noise and the biases")
+
+
+@dataclass(frozen=True)
+class Actuation:
+    """Amplifier and hub motor of the experiment (section 5.2, Pittman S14204)."""
+
+    amplifier_bandwidth_hz: float = _f(positive, "PZT amplifier first-order bandwidth, Hz")
+    motor_torque_constant_nm_per_a: float = _f(positive, "k_t")
+    motor_rotor_inertia_kg_m2: float = _f(positive, "J_m (reflected, it is part of hub.inertia)")
+    motor_electrical_time_constant_s: float = _f(nonnegative, "tau_E")
+    motor_viscous_nms_per_rad: float = _f(nonnegative, "K_D at the rotor")
+    gear_ratio: float = _f(positive, "motor turns per hub turn (assumed)")
+    motor_current_limit_a: float = _f(positive, "current limit; hub torque limit N k_t I_max")
+    encoder_resolution_deg: float = _f(nonnegative, "hub encoder resolution, degrees")
+    slew_time_s: float = _f(positive, "the experiment's slew duration (thesis: 22 s)")
+
+
+@dataclass(frozen=True)
 class Config:
     beam: Beam
     pzt: Pzt
@@ -160,6 +193,8 @@ class Config:
     hub: Hub
     maneuver: Maneuver
     sim: Sim
+    sensing: Sensing
+    actuation: Actuation
     chain: Chain
 
     def patch_intervals(self) -> list[tuple[float, float]]:
@@ -179,6 +214,8 @@ SECTIONS: dict[str, type] = {
     "hub": Hub,
     "maneuver": Maneuver,
     "sim": Sim,
+    "sensing": Sensing,
+    "actuation": Actuation,
     "chain": Chain,
 }
 LIST_SECTIONS: dict[str, type] = {"patches": Patch}
