@@ -29,10 +29,10 @@ def test_constant_curvature_is_rebuilt_as_the_exact_circle(kappa, n_zones):
     psi_edges = kappa * edges                       # tangent angle of the circle at the edges
     k_read = shapetape.zone_curvature(edges, psi_edges)
     shape = shapetape.rebuild(edges, k_read, s)
-    if kappa == 0.0:
-        x, w = s, 0 * s
-    else:  # (1 - cos a)/k written as 2 sin^2(a/2)/k, which keeps its digits for small k
-        x, w = np.sin(kappa * s) / kappa, 2 * np.sin(kappa * s / 2) ** 2 / kappa
+    # x = sin(k s)/k and w = (1 - cos(k s))/k, written with sinc so that they keep their digits
+    # (and their limits s, 0) for tiny k.
+    x = s * np.sinc(kappa * s / np.pi)
+    w = s * np.sin(kappa * s / 2) * np.sinc(kappa * s / (2 * np.pi))
     np.testing.assert_allclose(shape.x_m, x, atol=ROUND * 10)
     np.testing.assert_allclose(shape.w_m, w, atol=ROUND * 10)
     np.testing.assert_allclose(shape.phi_rad, kappa * s, atol=ROUND * 10)
