@@ -28,12 +28,14 @@ Model (names are a contract; others drive this model):
   the centreline), ``pzt{i}_start`` / ``pzt{i}_end`` at the patch edges.
 - sensors (``data.sensordata``; read them by name): ``hub_angle`` (jointpos), ``hub_rate``
   (jointvel), ``pzt{i}_a`` (tendonvel: the A signal), ``pzt{i}_rot`` (tendonpos),
+  ``pzt{i}_start_vel`` / ``pzt{i}_end_vel`` (framelinvel of the patch edges, hub frame),
   ``tip_pos`` and ``node{j}_pos`` (framepos in the hub frame, 3 values each).
 
-Signals. :class:`ChainSignals` reads them as arrays. The L signal, ``d/dt`` of the hub-frame y of
-``pzt{i}_end`` minus that of ``pzt{i}_start`` (the FE's ``l_i^T d'``), is computed from ``qvel``
-with the site Jacobians (``mj_jacSite``), rotated into the hub frame, hub column dropped: exact
-(not linearised) for the chain. See docs/chain.md for why not a framelinvel sensor.
+Signals. :class:`ChainSignals` reads the sensors as arrays. The L signal is the hub-frame y
+component of ``pzt{i}_end_vel`` minus that of ``pzt{i}_start_vel``: in MuJoCo 4.0.1 a
+``framelinvel`` sensor with a reference frame reports the rate of change of the position
+expressed in that (rotating) frame, which is what the FE's ``l_i^T d'`` is (tested against
+finite differences). Exact for the chain, not linearised.
 
 API:
 
@@ -47,7 +49,8 @@ API:
 - ``ChainSignals(model)``: ``hub_angle(data)``, ``hub_rate(data)``, ``a_signal(data)`` (p,),
   ``l_signal(data)`` (p,), ``tip_deflection(data)`` (hub-frame y of ``tip``, m),
   ``tip_position(data)`` (2,), ``node_positions(data)`` ((N+1, 2), hub frame), ``hinge_qpos``,
-  ``hinge_qvel`` index arrays, ``pzt_actuator_ids`` (p,), ``hub_actuator_id``.
+  ``hinge_qvel`` index arrays (N,), ``pzt_actuator_ids`` (p,), ``hub_actuator_id`` (-1 when
+  locked), ``n_patches``. All read the last forward pass (see the class docstring).
 
 With ``locked_hub=True`` the hub body is welded to the world (no joint ``hub``, no actuator
 ``hub``, no hub sensors): the clamped link of the FE model, used by the cross-checks.
@@ -336,6 +339,9 @@ def build_mjcf(cfg: Config, tuned: bool | None = None, locked_hub: bool = False,
     for i in range(len(cfg.patches)):
         root.sensor.add("tendonvel", name=f"pzt{i + 1}_a", tendon=f"pzt{i + 1}")
         root.sensor.add("tendonpos", name=f"pzt{i + 1}_rot", tendon=f"pzt{i + 1}")
+        for edge in ("start", "end"):
+            root.sensor.add("framelinvel", name=f"pzt{i + 1}_{edge}_vel", objtype="site",
+                            objname=f"pzt{i + 1}_{edge}", reftype="body", refname="hub")
     root.sensor.add("framepos", name="tip_pos", objtype="site", objname="tip",
                     reftype="body", refname="hub")
     for j in range(par.n_bodies + 1):
@@ -385,79 +391,75 @@ def chain_frequencies(cfg: Config, n_modes: int, tuned: bool | None = None) -> n
 class ChainSignals:
     """Reads the model's signals from ``data`` as NumPy arrays (hub frame, SI).
 
-    ``model``: a model built by :func:`build_model`. Every method takes the ``mujoco.MjData``
-    after ``mj_forward``/``mj_step`` (positions and site frames current).
+    ``model``: a model built by :func:`build_model`. Every method reads what the last forward pass
+    computed (``data.sensordata``), so all signals describe one and the same state: after
+    ``mujoco.mj_forward`` the current one; after ``mujoco.mj_step`` the state at the start of
+    that step (the state its controls acted on). The L signal comes from the ``framelinvel``
+    sensors with the hub as reference frame: in MuJoCo 4.0.1 they report the rate of change of
+    the hub-frame position (checked against finite differences in tests/test_chain.py).
     """
 
     def __init__(self, model: mujoco.MjModel):
         self.model = model
-        name = lambda t, n: mujoco.mj_name2id(model, t, n)  # noqa: E731
-        J, S, A, B, T = (mujoco.mjtObj.mjOBJ_JOINT, mujoco.mjtObj.mjOBJ_SITE,
-                         mujoco.mjtObj.mjOBJ_ACTUATOR, mujoco.mjtObj.mjOBJ_BODY,
-                         mujoco.mjtObj.mjOBJ_TENDON)
-        self.hub_joint_id = name(J, "hub")
-        self.hub_actuator_id = name(A, "hub")
-        self.hub_body_id = name(B, "hub")
-        n_seg = sum(1 for j in range(model.njnt) if model.joint(j).name.startswith("hinge"))
-        hinges = [name(J, f"hinge{j + 1}") for j in range(n_seg)]
+        S = mujoco.mjtObj.mjOBJ_SENSOR
+
+        def sensor(name: str) -> slice | None:
+            k = mujoco.mj_name2id(model, S, name)
+            return None if k < 0 else slice(model.sensor_adr[k], model.sensor_adr[k] + model.sensor_dim[k])
+
+        def obj(t, n):
+            return mujoco.mj_name2id(model, t, n)
+
+        J, A, T = mujoco.mjtObj.mjOBJ_JOINT, mujoco.mjtObj.mjOBJ_ACTUATOR, mujoco.mjtObj.mjOBJ_TENDON
+        self.hub_actuator_id = obj(A, "hub")
+        n_seg = 0
+        while obj(J, f"hinge{n_seg + 1}") >= 0:
+            n_seg += 1
+        hinges = [obj(J, f"hinge{j + 1}") for j in range(n_seg)]
         self.hinge_qpos = np.array([model.jnt_qposadr[j] for j in hinges])
         self.hinge_qvel = np.array([model.jnt_dofadr[j] for j in hinges])
         n_p = 0
-        while name(T, f"pzt{n_p + 1}") >= 0:
+        while obj(T, f"pzt{n_p + 1}") >= 0:
             n_p += 1
-        self.pzt_tendon_ids = np.array([name(T, f"pzt{i + 1}") for i in range(n_p)], int)
-        self.pzt_actuator_ids = np.array([name(A, f"pzt{i + 1}") for i in range(n_p)], int)
-        self._start = [name(S, f"pzt{i + 1}_start") for i in range(n_p)]
-        self._end = [name(S, f"pzt{i + 1}_end") for i in range(n_p)]
-        self.tip_site_id = name(S, "tip")
-        self.node_site_ids = np.array([name(S, f"node{j}") for j in range(n_seg + 1)])
-        self._jac = np.zeros((2, 3, model.nv))
-
-    def _hub_frame(self, data):
-        return data.xpos[self.hub_body_id], data.xmat[self.hub_body_id].reshape(3, 3)
+        self.n_patches = n_p
+        self.pzt_actuator_ids = np.array([obj(A, f"pzt{i + 1}") for i in range(n_p)], int)
+        self._hub_angle, self._hub_rate = sensor("hub_angle"), sensor("hub_rate")
+        self._a = [sensor(f"pzt{i + 1}_a") for i in range(n_p)]
+        self._v_start = [sensor(f"pzt{i + 1}_start_vel") for i in range(n_p)]
+        self._v_end = [sensor(f"pzt{i + 1}_end_vel") for i in range(n_p)]
+        self._tip = sensor("tip_pos")
+        self._nodes = [sensor(f"node{j}_pos") for j in range(n_seg + 1)]
 
     def hub_angle(self, data) -> float:
         """Hub angle theta (rad); 0 when the hub is locked."""
-        return float(data.qpos[self.model.jnt_qposadr[self.hub_joint_id]]) \
-            if self.hub_joint_id >= 0 else 0.0
+        return float(data.sensordata[self._hub_angle][0]) if self._hub_angle else 0.0
 
     def hub_rate(self, data) -> float:
         """Hub rate theta' (rad/s); 0 when the hub is locked."""
-        return float(data.qvel[self.model.jnt_dofadr[self.hub_joint_id]]) \
-            if self.hub_joint_id >= 0 else 0.0
+        return float(data.sensordata[self._hub_rate][0]) if self._hub_rate else 0.0
 
     def a_signal(self, data) -> np.ndarray:
-        """(p,) relative rotation rate of each patch's ends, the tendon velocity (rad/s)."""
-        return data.ten_velocity[self.pzt_tendon_ids].copy()
+        """(p,) A signals: velocity of tendon ``pzt{i}``, the chain's relative rotation rate of
+        the patch ends (rad/s), the FE's ``b_i^T d'``."""
+        return np.array([data.sensordata[a][0] for a in self._a])
 
     def l_signal(self, data) -> np.ndarray:
-        """(p,) relative transverse velocity of each patch's ends in the hub frame (m/s):
-        ``d/dt [y_hub(end) - y_hub(start)]``, from the site Jacobians (hub column excluded)."""
-        _, rot = self._hub_frame(data)
-        out = np.zeros(len(self._start))
-        for i, (s, e) in enumerate(zip(self._start, self._end)):
-            mujoco.mj_jacSite(self.model, data, self._jac[0], None, e)
-            mujoco.mj_jacSite(self.model, data, self._jac[1], None, s)
-            rel = rot.T @ (self._jac[0] - self._jac[1])
-            out[i] = rel[1, self.hinge_qvel] @ data.qvel[self.hinge_qvel]
-        return out
-
-    def positions_hub_frame(self, data, site_ids) -> np.ndarray:
-        """(k, 3) positions of the given sites in the hub frame (m)."""
-        origin, rot = self._hub_frame(data)
-        return (data.site_xpos[site_ids] - origin) @ rot
+        """(p,) L signals: ``d/dt [y(end) - y(start)]`` of the patch edges in the hub frame (m/s),
+        the FE's ``l_i^T d'``."""
+        return np.array([data.sensordata[e][1] - data.sensordata[s][1]
+                         for s, e in zip(self._v_start, self._v_end)])
 
     def tip_position(self, data) -> np.ndarray:
         """(2,) tip (x, y) in the hub frame (m)."""
-        return self.positions_hub_frame(data, [self.tip_site_id])[0, :2]
+        return data.sensordata[self._tip][:2].copy()
 
     def tip_deflection(self, data) -> float:
         """Tip transverse deflection: hub-frame y of site ``tip`` (m)."""
-        return float(self.tip_position(data)[1])
+        return float(data.sensordata[self._tip][1])
 
     def node_positions(self, data) -> np.ndarray:
         """((N+1), 2) node (x, y) in the hub frame (m), hub to tip."""
-        return self.positions_hub_frame(data, self.node_site_ids)[:, :2]
+        return np.array([data.sensordata[n][:2] for n in self._nodes])
 
 
 def nominal_length(cfg: Config) -> float:
