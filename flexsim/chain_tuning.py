@@ -24,9 +24,7 @@ import numpy as np
 import scipy.linalg
 
 from . import fe
-from .config import Config
-
-TUNE_MODES_DEFAULT = 3
+from .config import Config, ConfigError
 
 
 def chain_mass_matrix(nodes: np.ndarray, inertia) -> np.ndarray:
@@ -73,16 +71,17 @@ def fe_targets(cfg: Config, n_modes: int) -> np.ndarray:
 
 def tune_stiffness(cfg: Config, nodes: np.ndarray, inertia, k0: np.ndarray,
                    n_modes: int | None = None, max_iter: int = 50, tol: float = 1e-12):
-    """Tuned stiffnesses (N,) N m/rad and the residual ``omega/omega_FE - 1`` (n_modes,).
+    """Tuned stiffnesses (N,) N m/rad and the residual ``omega/omega_FE - 1`` (K,).
 
-    ``n_modes`` defaults to ``chain.tune_modes`` of the configuration when present, else 3; it
-    cannot exceed the number of hinges. Raises ``RuntimeError`` if Gauss-Newton does not reach
-    ``tol`` in ``max_iter`` iterations (it converges quadratically in a handful).
+    ``n_modes`` defaults to ``chain.tune_modes``. At most ``N // 3`` modes are tuned (K =
+    min(n_modes, N // 3)): a bar chain of N bodies represents only its lowest modes well, and
+    forcing more of its modes onto the FE ones drives the stiffnesses far from the bar chain
+    (at N = 10, tuning 5 modes does not converge). Raises :class:`ConfigError` if Gauss-Newton
+    does not reach ``tol`` in ``max_iter`` iterations (it converges quadratically, in a handful).
     """
     if n_modes is None:
-        chain = getattr(cfg, "chain", None)
-        n_modes = chain.tune_modes if chain is not None else TUNE_MODES_DEFAULT
-    n_modes = min(n_modes, len(k0))
+        n_modes = cfg.chain.tune_modes
+    n_modes = max(1, min(n_modes, len(k0) // 3))
     target = fe_targets(cfg, n_modes)
     M = chain_mass_matrix(nodes, inertia)
     z0 = np.log(k0)
@@ -97,7 +96,9 @@ def tune_stiffness(cfg: Config, nodes: np.ndarray, inertia, k0: np.ndarray,
         # Newton step towards r = 0 that keeps z as close to z0 as the K equations allow.
         z = z0 + np.linalg.pinv(J) @ (J @ (z - z0) - r)
     else:
-        raise RuntimeError(f"stiffness tuning did not converge: residual {np.max(np.abs(r)):.3g}")
+        raise ConfigError(
+            f"chain.tune_modes = {n_modes}: stiffness tuning of {len(k0)} bodies did not converge "
+            f"(residual {np.max(np.abs(r)):.3g}); tune fewer modes or use more sim.bodies")
     k = np.exp(z)
     omega, _ = chain_modes(M, k, n_modes)
     return k, omega / target - 1.0

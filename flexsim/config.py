@@ -147,7 +147,8 @@ class Chain:
 
     tuned: bool = _f(anything, "tune hinge stiffnesses to the FE frequencies (false: bar chain)",
                      default=True)
-    tune_modes: int = _f(at_least(1), "natural frequencies matched to FE by the tuning", default=3)
+    tune_modes: int = _f(at_least(1), "natural frequencies matched to FE (at most bodies // 3)",
+                         default=6)
     integrator: str = _f(one_of("implicitfast", "implicit", "Euler", "RK4", "discrete"),
                          "MuJoCo integrator of the chain", default="implicitfast")
 

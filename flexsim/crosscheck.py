@@ -12,8 +12,10 @@
 from __future__ import annotations
 
 import os
+from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
@@ -42,3 +44,110 @@ def mass_matrix_frequencies(model, n_modes: int) -> np.ndarray:
     M = full[np.ix_(dofs, dofs)]
     jnt = [model.dof_jntid[d] for d in dofs]
     return chain_modes(M, model.jnt_stiffness[jnt], n_modes)[0]
+
+
+def fd_frequencies(model, n_modes: int, eps: float = 1e-6) -> np.ndarray:
+    """First ``n_modes`` natural frequencies (rad/s) from the finite-difference linearisation of
+    one step at rest (``mjd_transitionFD``, centred), independently of :func:`mass_matrix_frequencies`.
+
+    ``model`` must have the hub locked (``build_model(..., locked_hub=True)``) and nothing
+    velocity-dependent, so that one step of ``implicitfast``/``Euler`` is the symplectic Euler
+    map of ``M q'' + K q = 0``, whose eigenvalues ``mu = exp(+-i theta)`` satisfy
+    ``cos theta = 1 - h^2 omega^2 / 2``: ``omega = (2/h) sin(theta/2)`` inverts it exactly.
+    """
+    if model.opt.integrator not in (mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+                                    mujoco.mjtIntegrator.mjINT_EULER):
+        raise ValueError("fd_frequencies inverts the semi-implicit Euler step: use implicitfast "
+                         "or Euler")
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    nx = 2 * model.nv + model.na
+    A = np.zeros((nx, nx))
+    mujoco.mjd_transitionFD(model, data, eps, True, A, None, None, None)
+    mu = np.linalg.eigvals(A)
+    theta = np.sort(np.abs(np.angle(mu[mu.imag > 0])))
+    return (2.0 / model.opt.timestep) * np.sin(theta[:n_modes] / 2.0)
+
+
+@dataclass(frozen=True)
+class ReleaseResult:
+    """Tip traces after release from the FE static shape under a tip load (hub locked).
+
+    ``t_s`` (n,), ``fe_tip_m`` and ``chain_tip_m`` (n,): hub-frame tip deflection of the FE model
+    (exact modal solution of ``M d'' + K d = 0``, all modes) and of the MuJoCo chain;
+    ``rms_diff_m``: RMS of their difference; ``rms_fe_m``: RMS of the FE trace;
+    ``period_fe_s``, ``period_chain_s``: mean first-mode period from upward zero crossings.
+    """
+
+    t_s: np.ndarray
+    fe_tip_m: np.ndarray
+    chain_tip_m: np.ndarray
+    rms_diff_m: float
+    rms_fe_m: float
+    period_fe_s: float
+    period_chain_s: float
+
+    @property
+    def rms_rel(self) -> float:
+        return self.rms_diff_m / self.rms_fe_m
+
+    @property
+    def period_rel(self) -> float:
+        return self.period_chain_s / self.period_fe_s - 1.0
+
+
+def fe_shape_to_hinges(fe_model, d: np.ndarray, nodes_m: np.ndarray) -> np.ndarray:
+    """Hinge angles (N,) rad whose chain passes through the FE deflection ``d`` at the chain's
+    nodes: each segment takes the chord between its end nodes; hinge j is the change of chord
+    angle across node j (the root hinge: the first chord's angle)."""
+    w, _, _ = fe_model.deflection(d, nodes_m)
+    chord = np.arctan2(np.diff(w), np.diff(nodes_m))
+    return np.diff(np.concatenate([[0.0], chord]))
+
+
+def mean_period(t: np.ndarray, y: np.ndarray) -> float:
+    """Mean period (s) between upward zero crossings of ``y(t)`` (linear interpolation)."""
+    i = np.nonzero((y[:-1] < 0) & (y[1:] >= 0))[0]
+    tc = t[i] - y[i] * (t[i + 1] - t[i]) / (y[i + 1] - y[i])
+    if len(tc) < 2:
+        raise ValueError("fewer than two upward zero crossings: trace too short")
+    return float((tc[-1] - tc[0]) / (len(tc) - 1))
+
+
+def release_test(cfg, tip_deflection_m: float = 0.005, duration_s: float = 10.0,
+                 tuned: bool | None = None, progress: bool = False) -> ReleaseResult:
+    """Release the clamped link (hub locked) from the FE static shape under a tip load that
+    deflects the tip by ``tip_deflection_m``, and compare FE and MuJoCo tip traces."""
+    from . import fe
+    from .chain import ChainSignals, build_model
+
+    fe_model = fe.assemble(cfg)
+    f = np.zeros(fe_model.n_dof)
+    f[fe_model.tip_w] = 1.0
+    d0 = fe_model.static(f)
+    d0 *= tip_deflection_m / d0[fe_model.tip_w]
+    w2, phi = scipy.linalg.eigh(fe_model.K, fe_model.M)
+    amp = phi[fe_model.tip_w] * (phi.T @ fe_model.M @ d0)   # tip amplitude of each mode
+
+    model, info = build_model(cfg, tuned, locked_hub=True)
+    sig = ChainSignals(model)
+    data = mujoco.MjData(model)
+    data.qpos[:] = fe_shape_to_hinges(fe_model, d0, info.params.nodes_m)
+    h = model.opt.timestep
+    n = int(round(duration_s / h))
+    t = np.arange(n + 1) * h
+    chain_tip = np.empty(n + 1)
+    steps = range(n + 1)
+    if progress:
+        from tqdm import tqdm
+
+        steps = tqdm(steps, desc="release test", unit="step", mininterval=0.5)
+    for k in steps:
+        mujoco.mj_forward(model, data)
+        chain_tip[k] = sig.tip_deflection(data)
+        mujoco.mj_step(model, data)
+    fe_tip = np.cos(np.outer(t, np.sqrt(np.clip(w2, 0, None)))) @ amp
+    diff = chain_tip - fe_tip
+    return ReleaseResult(t, fe_tip, chain_tip, float(np.sqrt(np.mean(diff**2))),
+                         float(np.sqrt(np.mean(fe_tip**2))), mean_period(t, fe_tip),
+                         mean_period(t, chain_tip))
