@@ -7,7 +7,7 @@ sampled experiment loop (issue 6), where the signals come from the sensing chain
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Protocol
 
 import numpy as np
@@ -27,8 +27,8 @@ class Signals:
     hub_angle_rad: float = 0.0
     hub_rate_rad_s: float = 0.0
     hub_ref_rad: float = 0.0
-    a_rad_s: np.ndarray = np.zeros(0)
-    l_m_s: np.ndarray = np.zeros(0)
+    a_rad_s: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    l_m_s: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
 
 class Law(Protocol):

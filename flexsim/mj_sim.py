@@ -1,0 +1,227 @@
+"""The MuJoCo run loop: the chain of :mod:`flexsim.chain` under the hub PD and a PZT law.
+
+Per step (``sim.timestep_s``, the chain's integrator, ``implicitfast`` by default):
+
+- hub: ``ctrl[hub] = theta_d(t)``; the ``position`` actuator is the PD (2.39) with its velocity
+  term integrated implicitly. In ``prescribed`` mode the hub follows the profile exactly instead:
+  its actuator is switched off, its DOF gets an armature :data:`PRESCRIBED_ARMATURE_FACTOR` times
+  the whole link's inertia, driven by ``armature * theta_d''``, and its angle and rate are reset
+  to the profile before every step; the torque a real hub needs is recovered from the reaction
+  ``armature * (theta_d'' - qacc_hub)``.
+- PZT i: the A-type part is an actuator velocity term (``actuator_biasprm[i, 2] = -k_A,i / c``,
+  so actuator force ``V_i = ctrl_i - k_A,i a_i``), treated implicitly by the integrator; MuJoCo
+  drops that derivative when the force is clamped, so the saturated voltage is what acts. The
+  L part goes through ``ctrl_i = -k_L,i l_i``, with ``ctrllimited`` switched off so that only the
+  SUM is clipped (forcerange +-max_voltage_v), as in :class:`controllers.PztFeedback`.
+- The L signal used by the loop is the hub-frame relative transverse velocity of the patch ends
+  with the lever arms of the undeformed chain (:func:`l_matrix`); the relative error is of the
+  order of the squared segment rotation, below 1e-3 for these deflections.
+
+Logged per step: qpos, qvel, actuator forces (the voltages actually applied, V) and MuJoCo's
+energies (``mjENBL_ENERGY``: kinetic, and spring potential = strain energy); shapes and the tip
+are computed afterwards, exactly, from the planar kinematics of the chain (:func:`planar_nodes`).
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import mujoco  # noqa: E402
+
+from . import chain  # noqa: E402
+from .maneuver import Profile  # noqa: E402
+
+FRAME_RATE_HZ = 50.0
+PRESCRIBED_ARMATURE_FACTOR = 1.0e4
+
+
+def l_matrix(nodes_m: np.ndarray, patch_spans, n_hinges: int) -> np.ndarray:
+    """(p, N) map from hinge rates to the L signals of the undeformed chain.
+
+    The hub-frame y velocity of node k is ``sum_{j<k} (x_k - x_j) q'_j`` (hinge j at node j);
+    the L signal of a patch [s, e] is that of its end node minus that of its start node."""
+    out = np.zeros((len(patch_spans), n_hinges))
+    for i, (s, e) in enumerate(patch_spans):
+        js, je = (int(np.argmin(np.abs(nodes_m - x))) for x in (s, e))
+        for j in range(n_hinges):
+            out[i, j] = max(0.0, nodes_m[je] - nodes_m[j]) - max(0.0, nodes_m[js] - nodes_m[j])
+    return out
+
+
+def planar_nodes(nodes_m: np.ndarray, hinge_q: np.ndarray) -> np.ndarray:
+    """(..., N+1, 2) node positions in the hub frame from hinge angles (..., N), exact.
+
+    Segment k (length ``nodes_m[k+1] - nodes_m[k]``) points along the cumulative angle
+    ``sum_{j<=k} q_j``."""
+    seg = np.diff(nodes_m)
+    phi = np.cumsum(hinge_q, axis=-1)
+    steps = np.stack([seg * np.cos(phi), seg * np.sin(phi)], axis=-1)
+    zero = np.zeros(hinge_q.shape[:-1] + (1, 2))
+    return np.concatenate([zero, np.cumsum(steps, axis=-2)], axis=-2)
+
+
+def prepare(cfg, law):
+    """Build the chain and wire ``law`` into it. Returns ``(model, data, signals, extras)``."""
+    model, info = chain.build_model(cfg)
+    model.opt.timestep = cfg.sim.timestep_s
+    model.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
+    sig = chain.ChainSignals(model)
+    c = info.moment_constant_nm_per_v
+    for i, aid in enumerate(sig.pzt_actuator_ids):
+        model.actuator_biasprm[aid, 2] = -float(law.k_A[i]) / c
+        model.actuator_ctrllimited[aid] = 0
+    hub_joint = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "hub")
+    hub_dof = model.jnt_dofadr[hub_joint]
+    armature = 0.0
+    if cfg.maneuver.mode == "prescribed":
+        d0 = mujoco.MjData(model)
+        mujoco.mj_forward(model, d0)
+        full = np.zeros((model.nv, model.nv))
+        mujoco.mj_fullM(model, d0, full)
+        armature = PRESCRIBED_ARMATURE_FACTOR * float(full[hub_dof, hub_dof])
+        model.dof_armature[hub_dof] += armature
+        model.actuator_gainprm[sig.hub_actuator_id, 0] = 0.0
+        model.actuator_biasprm[sig.hub_actuator_id, :3] = 0.0
+    data = mujoco.MjData(model)
+    lmat = l_matrix(info.params.nodes_m, cfg.patch_intervals(), len(sig.hinge_qvel))
+    gain = _ctrl_sensitivity(model, sig.pzt_actuator_ids)
+    k_L = np.asarray(law.k_L, float)
+    # Backward-Euler L part: V_L = -K_L L (v_free + G V_L)  =>  V_L = -S v_free[hinges].
+    p = len(k_L)
+    s_mat = np.linalg.solve(np.eye(p) + k_L[:, None] * (lmat @ gain[sig.hinge_qvel]),
+                            k_L[:, None] * lmat) if p else np.zeros((0, len(sig.hinge_qvel)))
+    tendons = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_TENDON, f"pzt{i + 1}")
+               for i in range(len(cfg.patches))]
+    return model, data, sig, {"info": info, "lmat": lmat, "c": c, "hub_dof": hub_dof,
+                              "hub_qpos": model.jnt_qposadr[hub_joint], "armature": armature,
+                              "tendon_w": _tendon_matrix(model, tendons), "gain": gain,
+                              "s_mat": s_mat}
+
+
+def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
+        timestep_s: float | None = None, progress=None) -> dict:
+    """Simulate ``cfg``'s chain under the PZT ``law`` and the hub ``profile``.
+
+    ``law``: a :class:`controllers.PztFeedback`. ``progress``: ``progress(n_steps_done)`` or None.
+    Returns a dict of series (see :mod:`flexsim.simulate`), plus ``stable`` and ``message``.
+    """
+    if timestep_s is not None:
+        from dataclasses import replace
+
+        cfg = replace(cfg, sim=replace(cfg.sim, timestep_s=timestep_s))
+    h = cfg.sim.timestep_s
+    T = cfg.sim.duration_s if duration_s is None else duration_s
+    n_steps = int(round(T / h))
+    model, data, sig, ex = prepare(cfg, law)
+    lmat, c, hub_dof, arm = ex["lmat"], ex["c"], ex["hub_dof"], ex["armature"]
+    hub_q = ex["hub_qpos"]
+    hq, hv = sig.hinge_qpos, sig.hinge_qvel
+    pz = sig.pzt_actuator_ids
+    hub_act = sig.hub_actuator_id
+    prescribed = cfg.maneuver.mode == "prescribed"
+    k_L = np.asarray(law.k_L, float)
+    use_l = bool(np.any(k_L != 0.0))
+    gain, s_mat, vmax = ex["gain"], ex["s_mat"], law.v_max
+    dof_q = np.array([model.jnt_qposadr[model.dof_jntid[k]] for k in range(model.nv)])
+    t_all = np.arange(n_steps + 1) * h
+    th_d, th_d1, th_d2 = profile.angle(t_all), profile.rate(t_all), profile.accel(t_all)
+
+    qpos = np.zeros((n_steps + 1, model.nq))
+    qvel = np.zeros((n_steps + 1, model.nv))
+    force = np.zeros((n_steps + 1, model.nu))
+    energy = np.zeros((n_steps + 1, 2))
+    qacc_hub = np.zeros(n_steps + 1)
+    stable, message, last = True, "", n_steps
+    length = cfg.beam.length_m
+    for n in range(n_steps + 1):
+        if prescribed:
+            data.qpos[hub_q] = th_d[n]
+            data.qvel[hub_dof] = th_d1[n]
+            data.qfrc_applied[hub_dof] = arm * th_d2[n]
+        else:
+            data.ctrl[hub_act] = th_d[n]
+        qpos[n] = data.qpos
+        qvel[n] = data.qvel
+        mujoco.mj_step(model, data)
+        force[n] = data.actuator_force
+        if use_l:
+            # L part by backward Euler on top of MuJoCo's step (see the module docstring).
+            v_a = force[n, pz]
+            v_l = np.clip(v_a - s_mat @ data.qvel[hv], -vmax, vmax) - v_a
+            dv = gain @ v_l
+            data.qvel += dv
+            data.qpos[dof_q] += h * dv
+            force[n, pz] += v_l
+        energy[n] = data.energy
+        qacc_hub[n] = data.qacc[hub_dof]
+        if n % 200 == 199 or n == n_steps:
+            if not np.all(np.isfinite(data.qvel)) or np.max(np.abs(data.qpos[hq])) > 1.0:
+                stable, last = False, n
+                message = (f"MuJoCo run diverged at t = {t_all[n]:.4g} s: a hinge angle exceeds "
+                           f"1 rad or the state is not finite; series kept up to there")
+                break
+            if progress is not None and n % 1000 == 999:
+                progress(1000)
+    sl = slice(0, last + 1)
+    qpos, qvel, force, energy = qpos[sl], qvel[sl], force[sl], energy[sl]
+    t = t_all[sl]
+    nodes = ex["info"].params.nodes_m
+    hinge_q = qpos[:, hq]
+    volt = force[:, pz]
+    a_sig = qvel @ ex["tendon_w"].T
+    l_sig = qvel[:, hv] @ lmat.T
+    th, thd = qpos[:, hub_q], qvel[:, hub_dof]
+    kp = cfg.hub.kp_nm_per_rad
+    if prescribed:
+        torque = arm * (th_d2[sl] - qacc_hub[sl])
+        kin = energy[:, 1] - 0.5 * arm * thd**2
+    else:
+        torque = force[:, hub_act]
+        kin = energy[:, 1]
+    dth = th - th_d[sl]
+    tip = planar_nodes(nodes, hinge_q)[:, -1, :]
+    frame_every = max(1, int(round(1.0 / (FRAME_RATE_HZ * h))))
+    fi = np.arange(0, len(t), frame_every)
+    out = {
+        "t_s": t, "hub_angle_rad": th, "hub_rate_rad_s": thd, "hub_ref_rad": th_d[sl],
+        "hub_torque_nm": torque, "tip_deflection_m": tip[:, 1],
+        "voltage_v": volt, "a_signal_rad_s": a_sig, "l_signal_m_s": l_sig,
+        "kinetic_j": kin, "strain_j": energy[:, 0], "hub_spring_j": 0.5 * kp * dth**2,
+        "hub_power_w": thd * torque, "pzt_power_w": c * np.sum(volt * a_sig, axis=1),
+        "hub_spring_rate_w": kp * dth * (thd - th_d1[sl]),
+        "frame_t_s": t[fi], "frame_nodes_hub_m": planar_nodes(nodes, hinge_q[fi]),
+        "stable": stable, "message": message, "patch_spans_m": cfg.patch_intervals(),
+        "info": {"bodies": ex["info"].n_bodies, "tuned": bool(ex["info"].tuned),
+                 "integrator": cfg.chain.integrator},
+    }
+    return out
+
+
+def _ctrl_sensitivity(model, actuator_ids) -> np.ndarray:
+    """(nv, p) change of the next velocity per unit ctrl of each PZT actuator over one step, at
+    rest. The step is affine in ctrl while no force saturates, so this is exact there; it
+    varies with the configuration only through the mass matrix (second order in deflection)."""
+    data = mujoco.MjData(model)
+    mujoco.mj_step(model, data)
+    v0 = data.qvel.copy()
+    out = np.zeros((model.nv, len(actuator_ids)))
+    for i, aid in enumerate(actuator_ids):
+        mujoco.mj_resetData(model, data)
+        data.ctrl[aid] = 1.0
+        mujoco.mj_step(model, data)
+        out[:, i] = data.qvel - v0
+    return out
+
+
+def _tendon_matrix(model, tendon_ids) -> np.ndarray:
+    """(p, nv) coefficients of the fixed patch tendons: A signal = ``W @ qvel`` (rad/s)."""
+    w = np.zeros((len(tendon_ids), model.nv))
+    for i, tid in enumerate(tendon_ids):
+        adr, num = model.tendon_adr[tid], model.tendon_num[tid]
+        for k in range(adr, adr + num):
+            w[i, model.jnt_dofadr[model.wrap_objid[k]]] = model.wrap_prm[k]
+    return w
