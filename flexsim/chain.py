@@ -16,8 +16,9 @@ Model (names are a contract; others drive this model):
   ``x_0 = 0 < ... < x_N = L`` include every patch edge (:func:`segment_nodes`).
 - tendons and actuators ``pzt1``, ``pzt2``, ... in configuration order. Tendon ``pzt{i}`` is a
   fixed tendon over the hinges at the patch's nodes ``s_i <= x_j <= e_i`` with coefficients
-  ``w_ij`` (:func:`patch_weights`; 1 on hinges strictly inside a patch of uniform section,
-  a fraction at its edges, so that the static per-volt response equals the FE one). Actuator
+  ``w_ij`` (:func:`patch_weights`: 1 on hinges strictly inside an untuned patch of uniform
+  section, a fraction at its edges, so that the static per-volt tip slope and deflection equal
+  the FE ones). The tendon length is then the chain's relative rotation of the patch ends. Actuator
   ``pzt{i}``: ``general`` on that tendon, ``gear = c`` (:func:`flexsim.section.moment_constant`,
   Eq. 2.19), ``gainprm[0] = 1``, ``biastype = affine``, ``biasprm = 0 0 0``,
   ``ctrlrange = forcerange = +-pzt.max_voltage_v``. Control and actuator force are the patch
@@ -85,8 +86,9 @@ def segment_nodes(cfg: Config) -> np.ndarray:
 
     Every patch edge is a node. Between consecutive breakpoints (0, patch edges, L) the segments
     are equal; the counts are chosen greedily to minimise the longest segment (each interval gets
-    at least one). Segments are then near the nominal ``L/N``; only an interval that is itself
-    shorter than ``L/(2N)`` (e.g. a tiny gap between two patches) gives a shorter one.
+    at least one, a patch at the free end two). Segments are then near the nominal ``L/N``; only
+    an interval that is itself shorter than ``L/(2N)`` (a patch when N < L / (2 pzt.length_m),
+    a tiny gap between two patches) gives a shorter one.
     """
     length, n = cfg.beam.length_m, cfg.sim.bodies
     tol = 1e-12 * length
@@ -97,14 +99,18 @@ def segment_nodes(cfg: Config) -> np.ndarray:
             breaks.append(x)
     breaks[-1] = length
     gaps = np.diff(breaks)
-    if len(gaps) > n:
+    # A patch at the free end needs a hinge inside it: its far edge has none (see patch_weights).
+    least = np.ones(len(gaps), int)
+    if any(abs(e - length) <= tol and e - s_ > tol for s_, e in cfg.patch_intervals()):
+        least[-1] = 2
+    if least.sum() > n:
         raise ConfigError(
-            f"sim.bodies = {n}: the patch layout has {len(gaps)} intervals between patch edges; "
-            f"must be >= {len(gaps)}")
+            f"sim.bodies = {n}: the patch layout needs one body per interval between patch "
+            f"edges (two in a patch at the free end); must be >= {least.sum()}")
     h = length / n
-    counts = np.maximum(1, np.floor(gaps / h + 1e-9)).astype(int)
+    counts = np.maximum(least, np.floor(gaps / h + 1e-9)).astype(int)
     while counts.sum() > n:  # remove from the interval whose segments are shortest
-        can = np.nonzero(counts > 1)[0]
+        can = np.nonzero(counts > least)[0]
         counts[can[np.argmin(gaps[can] / counts[can])]] -= 1
     while counts.sum() < n:  # add to the interval whose segments are longest
         counts[np.argmax(gaps / counts)] += 1
@@ -205,23 +211,48 @@ def bar_chain_stiffness(cfg: Config, nodes: np.ndarray) -> np.ndarray:
 
 
 def patch_weights(cfg: Config, nodes: np.ndarray, stiffness: np.ndarray) -> np.ndarray:
-    """(p, N) tendon coefficients ``w_ij = k_j int_{region j within patch i} dx / EI``.
+    """(p, N) tendon coefficients: patch i's generalised force per volt on hinge j is ``c w_ij``.
 
-    A constant patch moment ``m = c V`` bends the FE beam with curvature m/EI over the patch only.
-    With generalised force ``c V w_ij`` on hinge j the static hinge angle is
-    ``q_j = c V w_ij / k_j = c V int_{region j within patch} dx/EI``: exactly the FE curvature
-    integrated over the part of hinge j's region inside the patch. So the static tip slope per
-    volt equals the FE one for any stiffnesses, and the tip deflection too when the patch's
-    hinges are spread symmetrically over it (see tests/test_chain.py). For untuned stiffness a
-    hinge wholly inside a uniform patch gets w = 1; an edge hinge gets the fraction of its
+    A constant patch moment ``m = c V`` bends the FE beam with curvature ``m/EI`` over the patch
+    only, so per unit ``c V`` its static tip slope is ``S = int_patch dx/EI`` and its tip
+    deflection ``D = int_patch (L - x) dx/EI``. The chain's static hinge angles are
+    ``q_j = c V w_ij / k_j``, its tip slope ``sum_j q_j`` and deflection ``sum_j q_j (L - x_j)``.
+
+    Start from ``w0_ij = k_j int_{region j within patch i} dx/EI`` (region j: from the middle of
+    the segment before hinge j to the middle of the one after; the last region extends to the
+    free end): hinge j then turns by exactly the FE curvature integrated over its share of the
+    patch, so ``S`` is matched for any stiffnesses, and ``D`` too when the patch's segments are
+    equal (:func:`segment_nodes` makes them so), by symmetry. A patch at the free end has no
+    hinge at its far edge; there ``w0`` misses ``D``. The weights are therefore the minimum-norm
+    correction of ``w0``, on the hinges at and inside the patch, that meets both equations
+    exactly; for an interior patch the correction is zero to rounding. For untuned stiffness a
+    hinge strictly inside a uniform patch gets w = 1, an edge hinge the fraction of its
     compliance that lies inside the patch.
     """
     regions = hinge_regions(nodes)
-    w = np.zeros((len(cfg.patches), len(nodes) - 1))
-    for i in range(len(cfg.patches)):
-        for j, (a, b) in enumerate(regions):
-            w[i, j] = stiffness[j] * _compliance(cfg, a, b, patch=i)
+    regions[-1, 1] = nodes[-1]
+    x = nodes[:-1]
+    length = cfg.beam.length_m
+    tol = 1e-12 * length
+    w = np.zeros((len(cfg.patches), len(x)))
+    for i, (s, e) in enumerate(cfg.patch_intervals()):
+        w0 = np.array([stiffness[j] * _compliance(cfg, a, b, patch=i)
+                       for j, (a, b) in enumerate(regions)])
+        on = np.nonzero((x >= s - tol) & (x <= e + tol))[0]
+        A = np.stack([1.0 / stiffness[on], (length - x[on]) / stiffness[on]])
+        target = np.array([_compliance(cfg, s, e, patch=i), _moment_compliance(cfg, s, e, i)])
+        w[i] = w0
+        w[i, on] += np.linalg.pinv(A) @ (target - A @ w0[on])
     return w
+
+
+def _moment_compliance(cfg: Config, s: float, e: float, patch: int) -> float:
+    """``int_s^e (L - x) dx / EI(x)`` over patch ``patch`` (m/(N m))."""
+    from .section import patch_section
+
+    ei = patch_section(cfg).ei_nm2
+    length = cfg.beam.length_m
+    return ((length - s) ** 2 - (length - e) ** 2) / (2.0 * ei)
 
 
 @dataclass(frozen=True)
@@ -301,14 +332,16 @@ def build_mjcf(cfg: Config, tuned: bool | None = None, locked_hub: bool = False,
         com = par.inertia.com_m[j]
         seg.add("inertial", pos=[com[0], com[1], 0], mass=float(par.inertia.mass_kg[j]),
                 diaginertia=par.inertia.inertia_kg_m2[j].tolist())
-        seg.add("geom", type="box", size=[(e - a) / 2, b.thickness_m / 2, b.width_m / 2],
+        seg.add("geom", name=f"seg{j + 1}", type="box",
+                size=[(e - a) / 2, b.thickness_m / 2, b.width_m / 2],
                 pos=[(e - a) / 2, 0, 0], rgba=STEEL_RGBA, mass=0)
         for u, v, idx in _pieces(cfg, a, e):
             if idx < 0:
                 continue
             off = 0.5 * (b.thickness_m + p.thickness_m)
-            for sign in ((1, -1) if p.faces == 2 else (1,)):
-                seg.add("geom", type="box", size=[(v - u) / 2, p.thickness_m / 2, p.width_m / 2],
+            for sign, face in zip((1, -1), ("top", "bottom")[:p.faces]):
+                seg.add("geom", name=f"pzt{idx + 1}_seg{j + 1}_{face}", type="box",
+                        size=[(v - u) / 2, p.thickness_m / 2, p.width_m / 2],
                         pos=[0.5 * (u + v) - a, sign * off, 0], rgba=PZT_RGBA, mass=0)
         seg.add("site", name=f"node{j}", pos=[0, 0, 0])
         for i, (s, en) in enumerate(intervals):

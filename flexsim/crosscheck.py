@@ -76,7 +76,7 @@ class ReleaseResult:
     ``t_s`` (n,), ``fe_tip_m`` and ``chain_tip_m`` (n,): hub-frame tip deflection of the FE model
     (exact modal solution of ``M d'' + K d = 0``, all modes) and of the MuJoCo chain;
     ``rms_diff_m``: RMS of their difference; ``rms_fe_m``: RMS of the FE trace;
-    ``period_fe_s``, ``period_chain_s``: mean first-mode period from upward zero crossings.
+    ``period_fe_s``, ``period_chain_s``: first-mode period (:func:`first_mode_period`).
     """
 
     t_s: np.ndarray
@@ -105,13 +105,25 @@ def fe_shape_to_hinges(fe_model, d: np.ndarray, nodes_m: np.ndarray) -> np.ndarr
     return np.diff(np.concatenate([[0.0], chord]))
 
 
-def mean_period(t: np.ndarray, y: np.ndarray) -> float:
-    """Mean period (s) between upward zero crossings of ``y(t)`` (linear interpolation)."""
-    i = np.nonzero((y[:-1] < 0) & (y[1:] >= 0))[0]
-    tc = t[i] - y[i] * (t[i + 1] - t[i]) / (y[i + 1] - y[i])
+def first_mode_period(t: np.ndarray, y: np.ndarray, omega_cut: float) -> float:
+    """First-mode period (s) of the trace ``y(t)``: zero-phase low-pass (4th-order Butterworth,
+    ``filtfilt``, cut-off ``omega_cut`` rad/s, set between modes 1 and 2) removes the higher
+    modes, which would otherwise shift the zero crossings; the crossings (up and down) outside
+    the first and last 10% of the record (filter edge effects) are fitted by a straight line
+    ``t_n = t_0 + n T / 2``."""
+    from scipy.signal import butter, filtfilt
+
+    h = t[1] - t[0]
+    b, a = butter(4, omega_cut / (np.pi / h))
+    z = filtfilt(b, a, y)
+    i = np.nonzero(np.signbit(z[:-1]) != np.signbit(z[1:]))[0]
+    tc = t[i] - z[i] * (t[i + 1] - t[i]) / (z[i + 1] - z[i])
+    span = t[-1] - t[0]
+    tc = tc[(tc > t[0] + 0.1 * span) & (tc < t[-1] - 0.1 * span)]
     if len(tc) < 2:
-        raise ValueError("fewer than two upward zero crossings: trace too short")
-    return float((tc[-1] - tc[0]) / (len(tc) - 1))
+        raise ValueError("fewer than two zero crossings of the first mode: record too short")
+    slope = np.polyfit(np.arange(len(tc)), tc, 1)[0]
+    return float(2.0 * slope)
 
 
 def release_test(cfg, tip_deflection_m: float = 0.005, duration_s: float = 10.0,
@@ -148,6 +160,8 @@ def release_test(cfg, tip_deflection_m: float = 0.005, duration_s: float = 10.0,
         mujoco.mj_step(model, data)
     fe_tip = np.cos(np.outer(t, np.sqrt(np.clip(w2, 0, None)))) @ amp
     diff = chain_tip - fe_tip
+    omega = np.sqrt(np.clip(w2[:2], 0, None))
+    cut = np.sqrt(omega[0] * omega[1])  # geometric mean of modes 1 and 2
     return ReleaseResult(t, fe_tip, chain_tip, float(np.sqrt(np.mean(diff**2))),
-                         float(np.sqrt(np.mean(fe_tip**2))), mean_period(t, fe_tip),
-                         mean_period(t, chain_tip))
+                         float(np.sqrt(np.mean(fe_tip**2))), first_mode_period(t, fe_tip, cut),
+                         first_mode_period(t, chain_tip, cut))

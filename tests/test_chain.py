@@ -1,0 +1,283 @@
+"""The MuJoCo chain against independent answers: geometry, sections, stiffness, frequencies, PZT
+statics and signals (hub locked unless stated). Simulations in time: tests/test_chain_sim.py."""
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from flexsim import chain, chain_tuning, config, crosscheck, fe
+from flexsim.section import bare_section, moment_constant, patch_section
+
+DEFAULT = config.load()
+BARE = config.load(overrides=["patches=[]"])
+
+
+@pytest.fixture(scope="module")
+def locked():
+    model, info = chain.build_model(DEFAULT, locked_hub=True)
+    return model, info
+
+
+# --- geometry and sections
+
+
+@pytest.mark.parametrize("bodies", [10, 20, 33, 60])
+def test_nodes_hold_every_patch_edge_and_segments_stay_near_nominal(bodies):
+    cfg = config.load(overrides=[f"sim.bodies={bodies}"])
+    nodes = chain.segment_nodes(cfg)
+    assert len(nodes) == bodies + 1 and nodes[0] == 0.0 and nodes[-1] == cfg.beam.length_m
+    for s, e in cfg.patch_intervals():
+        assert np.min(np.abs(nodes - s)) < 1e-12 and np.min(np.abs(nodes - e)) < 1e-12
+    # Issue 3: none shorter than half the nominal length (the default layout has no tiny gaps).
+    assert np.min(np.diff(nodes)) >= 0.5 * cfg.beam.length_m / bodies
+
+
+def test_too_few_bodies_for_the_layout_is_a_one_line_config_error():
+    with pytest.raises(config.ConfigError, match="sim.bodies = 6"):
+        chain.segment_nodes(config.load(overrides=["sim.bodies=6"]))
+
+
+def test_segment_masses_and_hub_inertia_equal_the_fe_integrals():
+    # Total mass and the link's inertia about the hub axis, D = int rhoA x^2 dx (2.30), are
+    # exact integrals in both models. The chain adds the section's own thickness (rotary)
+    # inertia, ~ (t^2/12) / (L^2/3) ~ 4e-8 of D, hence 1e-6.
+    nodes = chain.segment_nodes(DEFAULT)
+    inert = chain.segment_inertia(DEFAULT, nodes)
+    m = fe.assemble(DEFAULT)
+    np.testing.assert_allclose(inert.mass_kg.sum(), np.sum(m.rho_a_kg_m * m.mesh.lengths_m),
+                               rtol=1e-12)
+    X = nodes[:-1] + inert.com_m[:, 0]
+    D = np.sum(inert.inertia_kg_m2[:, 2] + inert.mass_kg * X**2)
+    np.testing.assert_allclose(D, m.D, rtol=1e-6)
+
+
+def test_bar_chain_of_a_uniform_beam_is_ei_over_l_with_a_2ei_over_l_root():
+    cfg = config.load(overrides=["patches=[]", "sim.bodies=10"])
+    nodes = chain.segment_nodes(cfg)
+    ei, l = bare_section(cfg).ei_nm2, cfg.beam.length_m / 10
+    k = chain.bar_chain_stiffness(cfg, nodes)
+    np.testing.assert_allclose(k, [2 * ei / l] + [ei / l] * 9, rtol=1e-12)
+
+
+def test_series_average_inside_and_across_a_patch():
+    # 60 bodies: each patch spans 3 segments. Hinges strictly inside see the patch EI only;
+    # an edge hinge's compliance is half bare, half covered (equal segment lengths here).
+    cfg = config.load(overrides=["sim.bodies=60"])
+    nodes = chain.segment_nodes(cfg)
+    k = chain.bar_chain_stiffness(cfg, nodes)
+    ei_b, ei_p = bare_section(cfg).ei_nm2, patch_section(cfg).ei_nm2
+    s, e = cfg.patch_intervals()[0]
+    js, je = np.argmin(abs(nodes - s)), np.argmin(abs(nodes - e))
+    lp = np.diff(nodes)[js]
+    np.testing.assert_allclose(k[js + 1:je], ei_p / lp, rtol=1e-12)
+    lb = np.diff(nodes)[js - 1]
+    np.testing.assert_allclose(k[js], 1 / (lb / 2 / ei_b + lp / 2 / ei_p), rtol=1e-12)
+    w = chain.patch_weights(cfg, nodes, k)
+    np.testing.assert_allclose(w[0, js + 1:je], 1.0, rtol=1e-12)  # the "+1 inside the span"
+
+
+# --- frequencies
+
+
+def test_mujoco_mass_matrix_equals_the_chain_formula(locked):
+    model, info = locked
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    full = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, full)
+    M = chain_tuning.chain_mass_matrix(info.params.nodes_m, info.params.inertia)
+    np.testing.assert_allclose(full, M, rtol=0, atol=1e-13 * np.max(M))  # rounding only
+
+
+def test_tuned_chain_matches_fe_frequencies_done_when(locked):
+    # Done-when: the first 3 within 0.2% of FE (80 elements). The tuning solves them (and modes
+    # 4-6, chain.tune_modes = 6) to 1e-12 in log omega; the FE targets and the chain's eigenvalues
+    # are solved in flexibility form, accurate to ~1e-13; so 1e-9 leaves a wide margin.
+    model, info = locked
+    assert DEFAULT.sim.fe_elements >= 80 and info.tuned
+    target = chain_tuning.fe_targets(DEFAULT, 6)
+    omega = crosscheck.mass_matrix_frequencies(model, 6)
+    np.testing.assert_allclose(omega[:3], target[:3], rtol=2e-3)
+    np.testing.assert_allclose(omega, target, rtol=1e-9)
+
+
+def test_untuned_chain_is_the_bar_chain_and_tuning_changes_it_little():
+    cfg = DEFAULT
+    untuned = chain.chain_params(cfg, tuned=False)
+    tuned = chain.chain_params(cfg, tuned=True)
+    np.testing.assert_array_equal(untuned.stiffness_nm_per_rad,
+                                  chain.bar_chain_stiffness(cfg, untuned.nodes_m))
+    # The untuned bar chain errs by O((l/L)^2) ~ 0.1-2% on modes 1-6 at 20 bodies, so the
+    # minimum-norm correction of the stiffnesses is of that order too: under 10% everywhere.
+    ratio = tuned.stiffness_nm_per_rad / untuned.stiffness_nm_per_rad
+    assert np.all(np.abs(ratio - 1) < 0.10)
+    omega_u = crosscheck.mass_matrix_frequencies(chain.build_model(cfg, False, True)[0], 3)
+    target = chain_tuning.fe_targets(cfg, 3)
+    assert np.all(np.abs(omega_u / target - 1) > 1e-3)  # the tuning has something to do
+
+
+@pytest.mark.parametrize("bodies", [10, 40])
+def test_tuning_caps_the_tuned_modes_at_a_third_of_the_bodies(bodies):
+    cfg = config.load(overrides=[f"sim.bodies={bodies}"])
+    par = chain.chain_params(cfg)
+    assert len(par.tune_residual) == min(cfg.chain.tune_modes, bodies // 3)
+    assert np.max(np.abs(par.tune_residual)) < 1e-10
+
+
+def test_fd_linearisation_frequencies_agree_with_the_mass_matrix_ones(locked):
+    # Independent route: eigenvalues of the one-step map from mjd_transitionFD (centred,
+    # eps = 1e-6), inverted exactly for the semi-implicit Euler step. Centred differences carry
+    # a rounding error ~ eps_machine / eps ~ 2e-10 on the map; 1e-8 leaves a factor ~50.
+    model, _ = locked
+    np.testing.assert_allclose(crosscheck.fd_frequencies(model, 6),
+                               crosscheck.mass_matrix_frequencies(model, 6), rtol=1e-8)
+
+
+def test_chain_converges_to_the_analytic_beam_as_bodies_grow():
+    # Bare uniform beam, untuned: the bar chain's error falls as 1/N^2 (a second-order
+    # difference scheme). Doubling N must cut the mode-1 error by 4 within 10%.
+    s = bare_section(BARE)
+    exact = 1.875104068711961**2 * math.sqrt(s.ei_nm2 / s.rho_a_kg_m)
+    err = []
+    for n in (10, 20, 40):
+        cfg = config.load(overrides=["patches=[]", f"sim.bodies={n}"])
+        err.append(chain.chain_frequencies(cfg, 1, tuned=False)[0] / exact - 1)
+    np.testing.assert_allclose(np.array(err[:-1]) / np.array(err[1:]), 4.0, rtol=0.1)
+
+
+# --- PZT statics: the generalised force per volt reproduces the FE virtual work (2.17)
+
+
+@pytest.mark.parametrize("overrides", [[], ["chain.tuned=false"], ["sim.bodies=37"],
+                                       ["patches=[{start_m=0.95}]"], ["pzt.faces=1"]])
+def test_static_tip_deflection_and_slope_per_volt_match_fe(overrides):
+    # Done-when: within 1% per patch. By construction (patch_weights) the chain reproduces the
+    # FE curvature integral exactly; what is left is the FE solve (cond(K) ~ 3e9, so ~1e-6)
+    # and the chain's geometric nonlinearity at 1 V (slopes ~1e-4 rad: 1e-8). Hence 1e-5.
+    cfg = config.load(overrides=overrides)
+    model, _ = chain.build_model(cfg, locked_hub=True)
+    sig = chain.ChainSignals(model)
+    data = mujoco.MjData(model)
+    m = fe.assemble(cfg)
+    for i in range(len(cfg.patches)):
+        data.qpos[:] = 0
+        data.ctrl[:] = 0
+        data.ctrl[i] = 1.0
+        mujoco.mj_forward(model, data)
+        assert data.actuator_force[i] == 1.0  # volts in, volts out
+        q = data.qfrc_actuator / model.jnt_stiffness  # static hinge angles (hub locked)
+        data.qpos[:] = q
+        mujoco.mj_forward(model, data)
+        ref = m.static(m.patch_force_per_volt[i])
+        np.testing.assert_allclose(sig.tip_deflection(data), ref[m.tip_w], rtol=1e-5)
+        np.testing.assert_allclose(q.sum(), ref[m.tip_w + 1], rtol=1e-5)
+        # and against closed form: a constant moment c V bends the patch at c V / EI_p
+        slope = moment_constant(cfg) * cfg.pzt.length_m / patch_section(cfg).ei_nm2
+        np.testing.assert_allclose(q.sum(), slope, rtol=1e-5)
+
+
+def test_generalised_force_per_volt_is_c_times_the_tendon_weights(locked):
+    model, info = locked
+    data = mujoco.MjData(model)
+    data.ctrl[:] = [10.0, -20.0, 30.0]
+    mujoco.mj_forward(model, data)
+    c = moment_constant(DEFAULT)
+    np.testing.assert_allclose(data.qfrc_actuator, c * data.ctrl @ info.params.patch_weights,
+                               rtol=1e-12)
+
+
+def test_voltage_saturates_at_the_amplifier_limit(locked):
+    model, _ = locked
+    data = mujoco.MjData(model)
+    vmax = DEFAULT.pzt.max_voltage_v
+    data.ctrl[:] = [3 * vmax, -3 * vmax, 0.5 * vmax]
+    mujoco.mj_forward(model, data)
+    np.testing.assert_array_equal(data.actuator_force, [vmax, -vmax, 0.5 * vmax])
+    # The A-type velocity term (biasprm[2] = -k_A / c) is saturated by forcerange too.
+    model2, _ = chain.build_model(DEFAULT, locked_hub=True)
+    model2.actuator_biasprm[:, 2] = -1e6 / moment_constant(DEFAULT)
+    d2 = mujoco.MjData(model2)
+    d2.qvel[:] = 0.1
+    mujoco.mj_forward(model2, d2)
+    np.testing.assert_array_equal(np.abs(d2.actuator_force), vmax)
+
+
+# --- signals
+
+
+def _random_state(model, seed):
+    rng = np.random.default_rng(seed)
+    data = mujoco.MjData(model)
+    data.qpos[:] = 0.05 * rng.normal(size=model.nq)
+    data.qvel[:] = 0.5 * rng.normal(size=model.nv)
+    mujoco.mj_forward(model, data)
+    return data
+
+
+def _hub_frame_y(model, qpos, sites):
+    data = mujoco.MjData(model)
+    data.qpos[:] = qpos
+    mujoco.mj_kinematics(model, data)
+    hub = model.body("hub").id
+    return (data.site_xpos[sites] - data.xpos[hub]) @ data.xmat[hub].reshape(3, 3)
+
+
+def test_l_signal_is_the_rate_of_the_hub_frame_relative_deflection():
+    # Free hub, large random state: the framelinvel sensors (reference: hub) must equal the
+    # centred finite difference of the hub-frame positions along qvel. Step 1e-6: truncation
+    # ~1e-12, rounding ~1e-16/1e-6 = 1e-10 m/s; signals ~0.05 m/s; atol 1e-8.
+    model, _ = chain.build_model(DEFAULT)
+    sig = chain.ChainSignals(model)
+    data = _random_state(model, 3)
+    start = [model.site(f"pzt{i + 1}_start").id for i in range(3)]
+    end = [model.site(f"pzt{i + 1}_end").id for i in range(3)]
+    eps = 1e-6
+    qp, qm = data.qpos.copy(), data.qpos.copy()
+    mujoco.mj_integratePos(model, qp, data.qvel, eps)
+    mujoco.mj_integratePos(model, qm, data.qvel, -eps)
+    rel = lambda q: (_hub_frame_y(model, q, end) - _hub_frame_y(model, q, start))[:, 1]  # noqa: E731
+    fd = (rel(qp) - rel(qm)) / (2 * eps)
+    np.testing.assert_allclose(sig.l_signal(data), fd, atol=1e-8)
+    assert np.min(np.abs(fd)) > 1e-3  # a real signal, not zeros
+
+
+def test_a_signal_is_the_weighted_hinge_rate_and_positions_are_in_the_hub_frame():
+    model, info = chain.build_model(DEFAULT)
+    sig = chain.ChainSignals(model)
+    data = _random_state(model, 4)
+    w = info.params.patch_weights
+    np.testing.assert_allclose(sig.a_signal(data), w @ data.qvel[sig.hinge_qvel], rtol=1e-12)
+    assert sig.hub_angle(data) == data.qpos[0] and sig.hub_rate(data) == data.qvel[0]
+    nodes = sig.node_positions(data)
+    seg = np.diff(info.params.nodes_m)
+    # Rigid segments: node spacing is the segment length whatever the state.
+    np.testing.assert_allclose(np.linalg.norm(np.diff(nodes, axis=0), axis=1), seg, rtol=1e-12)
+    # In the hub frame the root node is at the origin and the first segment points along
+    # the first hinge angle; the tip is the last node.
+    np.testing.assert_allclose(nodes[0], 0.0, atol=1e-15)
+    q1 = data.qpos[sig.hinge_qpos[0]]
+    np.testing.assert_allclose(nodes[1], seg[0] * np.array([math.cos(q1), math.sin(q1)]),
+                               atol=1e-14)
+    np.testing.assert_allclose(sig.tip_position(data), nodes[-1], atol=1e-15)
+
+
+def test_contract_names_exist():
+    model, _ = chain.build_model(DEFAULT)
+    assert model.joint("hub").type == mujoco.mjtJoint.mjJNT_HINGE
+    np.testing.assert_array_equal(model.jnt_axis[model.joint("hub").id], [0, 0, 1])
+    hub = model.actuator("hub")
+    assert hub.gainprm[0] == DEFAULT.hub.kp_nm_per_rad
+    np.testing.assert_allclose(hub.biasprm[:3], [0, -DEFAULT.hub.kp_nm_per_rad,
+                                                 -DEFAULT.hub.kv_nms_per_rad])
+    np.testing.assert_allclose(model.body("hub").inertia[2], DEFAULT.hub.inertia_kg_m2)
+    for i in range(len(DEFAULT.patches)):
+        a = model.actuator(f"pzt{i + 1}")
+        assert a.trntype == mujoco.mjtTrn.mjTRN_TENDON
+        np.testing.assert_allclose(a.gear[0], moment_constant(DEFAULT))
+        for name in ("start", "end"):
+            model.site(f"pzt{i + 1}_{name}")
+    for name in ["tip", "node0", f"node{DEFAULT.sim.bodies}"]:
+        model.site(name)
+    assert model.actuator(0).name == "hub" and model.actuator(1).name == "pzt1"
