@@ -103,10 +103,13 @@ def prepare(cfg, law):
 
 
 def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
-        timestep_s: float | None = None, progress=None) -> dict:
+        timestep_s: float | None = None, progress=None, sampled=None) -> dict:
     """Simulate ``cfg``'s chain under the PZT ``law`` and the hub ``profile``.
 
     ``law``: a :class:`controllers.PztFeedback`. ``progress``: ``progress(n_steps_done)`` or None.
+    ``sampled``: None, or the sampled experiment loop (:class:`flexsim.sensing.loop.ExperimentLoop`,
+    issue 6), which then sets the hub ``ctrl`` and the PZT voltages at every step from its sensed
+    signals (the model gets its zero-gain ``internal_law``); its series come back as ``sensed``.
     Returns a dict of series (see :mod:`flexsim.simulate`), plus ``stable`` and ``message``.
     """
     if timestep_s is not None:
@@ -116,7 +119,10 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
     h = cfg.sim.timestep_s
     T = cfg.sim.duration_s if duration_s is None else duration_s
     n_steps = int(round(T / h))
-    model, data, sig, ex = prepare(cfg, law)
+    model, data, sig, ex = prepare(cfg, law if sampled is None else sampled.internal_law)
+    if sampled is not None:
+        sampled.attach(model, sig, ex["hub_qpos"])
+        law = sampled.internal_law
     lmat, c, hub_dof, arm = ex["lmat"], ex["c"], ex["hub_dof"], ex["armature"]
     hub_q = ex["hub_qpos"]
     hq, hv = sig.hinge_qpos, sig.hinge_qvel
@@ -144,6 +150,10 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
             data.qfrc_applied[hub_dof] = arm * th_d2[n]
         else:
             data.ctrl[hub_act] = th_d[n]
+        if sampled is not None:
+            hub_ctrl, data.ctrl[pz] = sampled.control(t_all[n], data)
+            if not prescribed:
+                data.ctrl[hub_act] = hub_ctrl
         qpos[n] = data.qpos
         qvel[n] = data.qvel
         mujoco.mj_step(model, data)
@@ -198,6 +208,8 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
         "info": {"bodies": ex["info"].n_bodies, "tuned": bool(ex["info"].tuned),
                  "integrator": cfg.chain.integrator},
     }
+    if sampled is not None:
+        out["sensed"] = sampled.series()
     return out
 
 

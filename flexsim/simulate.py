@@ -48,6 +48,7 @@ from .metrics import Metrics, compute
 from .section import block_force_per_volt
 
 MODELS = ("mujoco", "fe")
+SCENARIOS = ("ideal", "experiment")  # experiment: issue 6's sampled sensing chain
 END_WINDOW_FRACTION = 0.1  # persistent saturation over this last part of the run = unstable
 
 
@@ -80,6 +81,13 @@ class Result:
     stable: bool
     message: str = ""
     info: dict = field(default_factory=dict)
+    case: str = ""  # a label for comparisons (default: the controller name)
+    scenario: str = "ideal"  # "experiment": the sampled sensing chain of issue 6 drove the PZTs
+    sensed: dict = field(default_factory=dict)  # experiment: ExperimentLoop.series(), per sample
+
+    @property
+    def label(self) -> str:
+        return self.case or self.controller
 
     @property
     def lyapunov_j(self) -> np.ndarray:
@@ -98,7 +106,8 @@ class Result:
         slew ended) is null."""
         m = self.metrics
         return _no_nan({
-            "controller": self.controller, "model": self.model,
+            "controller": self.controller, "model": self.model, "case": self.label,
+            "scenario": self.scenario,
             "timestep_s": self.timestep_s, "duration_s": self.duration_s,
             "simulated_s": float(self.t_s[-1]) if len(self.t_s) else 0.0,
             "tip_peak_m": m.tip_peak_m, "tip_peak_after_slew_m": m.tip_peak_after_slew_m,
@@ -152,8 +161,20 @@ def law_for(cfg, controller) -> PztFeedback:
 
 
 def simulate(cfg, controller="composite", model="mujoco", *, timestep_s=None, duration_s=None,
-             progress=False) -> Result:
-    """Run one slew; see the module docstring. Raises ValueError on a bad controller/model."""
+             progress=False, scenario="ideal") -> Result:
+    """Run one slew; see the module docstring. Raises ValueError on a bad controller/model.
+
+    ``scenario="experiment"`` (MuJoCo only) runs the experiment of section 5.2 instead: the slew
+    of ``actuation.slew_time_s`` (:func:`flexsim.sensing.loop.experiment_config`) under the
+    sampled ShapeTape chain, amplifier and hub motor limits (:mod:`flexsim.sensing.loop`)."""
+    if scenario not in SCENARIOS:
+        raise ValueError(f"scenario = {scenario!r}: must be one of {', '.join(SCENARIOS)}")
+    if scenario == "experiment":
+        if model != "mujoco":
+            raise ValueError(f"scenario = 'experiment' needs model = 'mujoco', not {model!r}")
+        from .sensing.loop import experiment_config
+
+        cfg = experiment_config(cfg)
     if model not in MODELS:
         raise ValueError(f"model = {model!r}: must be one of {', '.join(MODELS)}")
     if not isinstance(controller, PztFeedback) and controller not in CONTROLLERS:
@@ -165,6 +186,11 @@ def simulate(cfg, controller="composite", model="mujoco", *, timestep_s=None, du
         cfg = _replace(cfg, sim=sim)
     law = law_for(cfg, controller)
     profile = maneuver.build(cfg)
+    extra = {}
+    if scenario == "experiment":
+        from .sensing.loop import ExperimentLoop
+
+        extra["sampled"] = ExperimentLoop(cfg, law, profile)
     if model == "mujoco":
         from . import mj_sim as backend
     else:
@@ -177,7 +203,7 @@ def simulate(cfg, controller="composite", model="mujoco", *, timestep_s=None, du
         bar = tqdm(total=n_steps, desc=f"{model} {law.name}", unit="step", file=sys.stderr,
                    leave=False, mininterval=0.5)
     try:
-        raw = backend.run(cfg, law, profile, progress=bar.update if bar else None)
+        raw = backend.run(cfg, law, profile, progress=bar.update if bar else None, **extra)
     finally:
         if bar is not None:
             bar.close()
@@ -209,4 +235,5 @@ def _result(cfg, law, model, profile, raw) -> Result:
         hub_spring_rate_w=raw["hub_spring_rate_w"], frame_t_s=raw["frame_t_s"],
         frame_nodes_hub_m=raw["frame_nodes_hub_m"], patch_spans_m=list(raw["patch_spans_m"]),
         metrics=metrics, stable=stable, message=message, info=dict(raw.get("info", {})),
+        scenario="experiment" if "sensed" in raw else "ideal", sensed=raw.get("sensed", {}),
     )
