@@ -7,8 +7,8 @@ import sys
 
 from controllers import CONTROLLERS
 
-from ..cli import config_from_args
-from ..simulate import MODELS, simulate
+from ..cli import UsageError, config_from_args
+from ..simulate import MODELS, SCENARIOS, simulate
 
 HELP = "simulate one slew (hub PD + PZT control) and print its metrics"
 
@@ -17,6 +17,10 @@ def add_arguments(p) -> None:
     p.add_argument("--controller", choices=CONTROLLERS, default="composite",
                    help="PZT law: hub (hub PD only), L (2.45), A (2.43), composite (2.47)")
     p.add_argument("--model", choices=MODELS, default="mujoco", help="MuJoCo chain or FE model")
+    p.add_argument("--scenario", choices=SCENARIOS, default="ideal",
+                   help="ideal: continuous feedback of the true signals; experiment: the 22 s slew "
+                        "under the sampled ShapeTape chain, amplifier and motor limits "
+                        "(section 5.2, [sensing] and [actuation]; MuJoCo only)")
     p.add_argument("--rrd", metavar="PATH", help="write a Rerun recording of the run")
     p.add_argument("--csv", metavar="PATH", help="write the time series as CSV (header row)")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
@@ -24,7 +28,10 @@ def add_arguments(p) -> None:
 
 def run(args) -> int:
     cfg = config_from_args(args)
-    res = simulate(cfg, args.controller, args.model, progress=not args.json or sys.stderr.isatty())
+    if args.scenario == "experiment" and args.model != "mujoco":
+        raise UsageError(f"--scenario experiment needs --model mujoco, not {args.model!r}")
+    res = simulate(cfg, args.controller, args.model, scenario=args.scenario,
+                   progress=not args.json or sys.stderr.isatty())
     if args.csv:
         res.write_csv(args.csv)
     if args.rrd:
