@@ -24,6 +24,7 @@ are computed afterwards, exactly, from the planar kinematics of the chain (:func
 
 from __future__ import annotations
 
+import functools
 import os
 
 import numpy as np
@@ -64,9 +65,15 @@ def planar_nodes(nodes_m: np.ndarray, hinge_q: np.ndarray) -> np.ndarray:
     return np.concatenate([zero, np.cumsum(steps, axis=-2)], axis=-2)
 
 
+@functools.lru_cache(maxsize=8)
+def _params(cfg):
+    """The chain's parameters (tuning takes about a second), cached per configuration."""
+    return chain.chain_params(cfg)
+
+
 def prepare(cfg, law):
     """Build the chain and wire ``law`` into it. Returns ``(model, data, signals, extras)``."""
-    model, info = chain.build_model(cfg)
+    model, info = chain.build_model(cfg, params=_params(cfg))
     model.opt.timestep = cfg.sim.timestep_s
     model.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
     sig = chain.ChainSignals(model)
@@ -99,7 +106,7 @@ def prepare(cfg, law):
     return model, data, sig, {"info": info, "lmat": lmat, "c": c, "hub_dof": hub_dof,
                               "hub_qpos": model.jnt_qposadr[hub_joint], "armature": armature,
                               "tendon_w": _tendon_matrix(model, tendons), "gain": gain,
-                              "s_mat": s_mat}
+                              "s_mat": s_mat, "dof_q": _dof_qpos(model)}
 
 
 def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
@@ -132,7 +139,7 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
     k_L = np.asarray(law.k_L, float)
     use_l = bool(np.any(k_L != 0.0))
     gain, s_mat, vmax = ex["gain"], ex["s_mat"], law.v_max
-    dof_q = np.array([model.jnt_qposadr[model.dof_jntid[k]] for k in range(model.nv)])
+    dof_q = ex["dof_q"]
     t_all = np.arange(n_steps + 1) * h
     th_d, th_d1, th_d2 = profile.angle(t_all), profile.rate(t_all), profile.accel(t_all)
 
@@ -213,6 +220,11 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
     return out
 
 
+def _dof_qpos(model) -> np.ndarray:
+    """qpos index of every DOF (all joints are hinges)."""
+    return np.array([model.jnt_qposadr[model.dof_jntid[k]] for k in range(model.nv)])
+
+
 def _ctrl_sensitivity(model, actuator_ids) -> np.ndarray:
     """(nv, p) change of the next velocity per unit ctrl of each PZT actuator over one step, at
     rest. The step is affine in ctrl while no force saturates, so this is exact there; it
@@ -237,3 +249,17 @@ def _tendon_matrix(model, tendon_ids) -> np.ndarray:
         for k in range(adr, adr + num):
             w[i, model.jnt_dofadr[model.wrap_objid[k]]] = model.wrap_prm[k]
     return w
+
+
+def step_once(model, data, sig, ex, law, profile) -> None:
+    """One step of the loop of :func:`run` (pd mode), for interactive use (``flexsim view``)."""
+    data.ctrl[sig.hub_actuator_id] = float(profile.angle(data.time))
+    mujoco.mj_step(model, data)
+    k_L = np.asarray(law.k_L, float)
+    if np.any(k_L != 0.0):
+        pz, hv = sig.pzt_actuator_ids, sig.hinge_qvel
+        v_a = data.actuator_force[pz]
+        v_l = np.clip(v_a - ex["s_mat"] @ data.qvel[hv], -law.v_max, law.v_max) - v_a
+        dv = ex["gain"] @ v_l
+        data.qvel += dv
+        data.qpos[ex["dof_q"]] += model.opt.timestep * dv

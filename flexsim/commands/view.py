@@ -1,0 +1,124 @@
+"""``flexsim view``: an interactive slew in MuJoCo's viewer, optionally streamed live to Rerun.
+
+Keys (in the viewer window): F9 cycles the PZT controller hub -> L -> A -> composite; F10
+restarts the slew from rest. The run is the same loop as ``flexsim simulate --model mujoco``
+(:mod:`flexsim.mj_sim`), paced to real time. ``--rerun`` spawns a Rerun viewer (or, with
+``--rerun-url``, connects to one) and streams the beam shape and tip deflection live.
+Without a display (no ``DISPLAY`` or ``WAYLAND_DISPLAY``) it stops with one clear message.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+
+import numpy as np
+
+from controllers import CONTROLLERS, PztFeedback
+
+from ..cli import UsageError, config_from_args
+
+HELP = "interactive slew in the MuJoCo viewer (F9: next PZT controller, F10: restart)"
+KEY_NEXT_CONTROLLER = 298  # GLFW_KEY_F9
+KEY_RESTART = 299          # GLFW_KEY_F10
+LIVE_RATE_HZ = 30.0
+
+
+def add_arguments(p) -> None:
+    p.add_argument("--controller", choices=CONTROLLERS, default="composite",
+                   help="PZT law to start with")
+    p.add_argument("--rerun", action="store_true", help="stream live to a Rerun viewer")
+    p.add_argument("--rerun-url", metavar="URL", help="connect to this Rerun viewer (gRPC URL) "
+                   "instead of spawning one")
+
+
+def has_display(env=None) -> bool:
+    env = os.environ if env is None else env
+    return bool(env.get("DISPLAY") or env.get("WAYLAND_DISPLAY"))
+
+
+def run(args) -> int:
+    cfg = config_from_args(args)
+    if not has_display():
+        raise UsageError("no display found (DISPLAY and WAYLAND_DISPLAY are unset): the MuJoCo "
+                         "viewer needs one; run 'flexsim simulate --rrd run.rrd' and play it with "
+                         "'rerun run.rrd' instead")
+    import mujoco
+    import mujoco.viewer
+
+    from .. import maneuver, mj_sim
+
+    profile = maneuver.build(cfg)
+    state = {"controller": args.controller, "restart": True, "rebuild": True}
+
+    def on_key(key):
+        if key == KEY_NEXT_CONTROLLER:
+            i = CONTROLLERS.index(state["controller"])
+            state["controller"] = CONTROLLERS[(i + 1) % len(CONTROLLERS)]
+            state["rebuild"] = state["restart"] = True
+        elif key == KEY_RESTART:
+            state["restart"] = True
+
+    rec = _live(args) if args.rerun else None
+    law = PztFeedback.from_config(cfg, state["controller"])
+    model, data, sig, ex = mj_sim.prepare(cfg, law)
+    print(f"flexsim view: controller {state['controller']} (F9: next, F10: restart)",
+          file=sys.stderr)
+    with mujoco.viewer.launch_passive(model, data, key_callback=on_key) as viewer:
+        t0 = time.perf_counter()
+        last_live = -1.0
+        while viewer.is_running():
+            if state["rebuild"]:
+                law = PztFeedback.from_config(cfg, state["controller"])
+                for i, aid in enumerate(sig.pzt_actuator_ids):
+                    model.actuator_biasprm[aid, 2] = -float(law.k_A[i]) / ex["c"]
+                ex = {**ex, **_l_feedback(model, sig, ex, law)}
+                state["rebuild"] = False
+                print(f"flexsim view: controller {state['controller']}", file=sys.stderr)
+            if state["restart"]:
+                mujoco.mj_resetData(model, data)
+                t0 = time.perf_counter()
+                state["restart"] = False
+            while data.time < time.perf_counter() - t0:
+                mj_sim.step_once(model, data, sig, ex, law, profile)
+            if rec is not None and data.time - last_live >= 1.0 / LIVE_RATE_HZ:
+                _log_live(rec, ex, data, sig)
+                last_live = data.time
+            viewer.sync()
+            time.sleep(0.002)
+    return 0
+
+
+def _l_feedback(model, sig, ex, law):
+    p = len(law.k_L)
+    k_L = np.asarray(law.k_L, float)
+    s_mat = np.linalg.solve(np.eye(p) + k_L[:, None] * (ex["lmat"] @ ex["gain"][sig.hinge_qvel]),
+                            k_L[:, None] * ex["lmat"]) if p else ex["s_mat"]
+    return {"s_mat": s_mat}
+
+
+def _live(args):
+    import rerun as rr
+
+    rec = rr.RecordingStream("flexsim-view")
+    if args.rerun_url:
+        rec.connect_grpc(args.rerun_url)
+    else:
+        rec.spawn()
+    return rec
+
+
+def _log_live(rec, ex, data, sig):
+    import rerun as rr
+
+    from ..mj_sim import planar_nodes
+
+    nodes = planar_nodes(ex["info"].params.nodes_m, data.qpos[sig.hinge_qpos][None])[0]
+    th = float(data.qpos[ex["hub_qpos"]])
+    c, s = np.cos(th), np.sin(th)
+    world = np.stack([c * nodes[:, 0] - s * nodes[:, 1], s * nodes[:, 0] + c * nodes[:, 1],
+                      np.zeros(len(nodes))], 1)
+    rec.set_time("t", duration=float(data.time))
+    rec.log("world/beam", rr.LineStrips3D([world], radii=0.002))
+    rec.log("series/tip_deflection_m", rr.Scalars(float(nodes[-1, 1])))
