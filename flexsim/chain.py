@@ -13,12 +13,14 @@ Model (names are a contract; others drive this model):
   ``implicitfast``.
 - bodies ``seg1`` .. ``segN`` (N = ``sim.bodies``), joints ``hinge1`` .. ``hingeN`` about z;
   ``hinge1`` is the root (hub to seg1, at x = 0), ``hinge{j}`` sits at node j-1. Node positions
-  ``x_0 = 0 < ... < x_N = L`` include every patch edge (:func:`segment_nodes`).
+  ``x_0 = 0 < ... < x_N = L``; every patch edge inside the link is the midpoint of a segment
+  (:func:`segment_nodes`), so each hinge stands wholly inside or wholly outside a patch.
 - tendons and actuators ``pzt1``, ``pzt2``, ... in configuration order. Tendon ``pzt{i}`` is a
-  fixed tendon over the hinges at the patch's nodes ``s_i <= x_j <= e_i`` with coefficients
-  ``w_ij`` (:func:`patch_weights`: 1 on hinges strictly inside an untuned patch of uniform
-  section, a fraction at its edges, so that the static per-volt tip slope and deflection equal
-  the FE ones). The tendon length is then the chain's relative rotation of the patch ends. Actuator
+  fixed tendon over the hinges inside the patch span, coefficient ``w_ij`` = +1 for an interior
+  patch (:func:`patch_weights`; a patch at the free end gets the weight that makes its static
+  tip slope and deflection per volt equal the FE ones). The tendon length is the relative
+  rotation of the segments centred on the patch ends: the chain's relative rotation of the
+  patch ends. Actuator
   ``pzt{i}``: ``general`` on that tendon, ``gear = c`` (:func:`flexsim.section.moment_constant`,
   Eq. 2.19), ``gainprm[0] = 1``, ``biastype = affine``, ``biasprm = 0 0 0``,
   ``ctrlrange = forcerange = +-pzt.max_voltage_v``. Control and actuator force are the patch
@@ -26,7 +28,7 @@ Model (names are a contract; others drive this model):
   Setting ``biasprm[2] = -k_A / c`` makes ``V = ctrl - k_A * (tendon velocity)``, an actuator
   velocity term that ``implicitfast`` integrates implicitly (errata), saturated by forcerange.
 - sites: ``node0`` .. ``nodeN`` at the nodes (``nodeN`` is the free end), ``tip`` (free end, on
-  the centreline), ``pzt{i}_start`` / ``pzt{i}_end`` at the patch edges.
+  the centreline), ``pzt{i}_start`` / ``pzt{i}_end`` at the patch edges (mid-segment).
 - sensors (``data.sensordata``; read them by name): ``hub_angle`` (jointpos), ``hub_rate``
   (jointvel), ``pzt{i}_a`` (tendonvel: the A signal), ``pzt{i}_rot`` (tendonpos),
   ``pzt{i}_start_vel`` / ``pzt{i}_end_vel`` (framelinvel of the patch edges, hub frame),
@@ -82,35 +84,37 @@ HUB_MASS_KG = 1.0  # on its own axis, so it has no effect on the motion; only th
 
 
 def segment_nodes(cfg: Config) -> np.ndarray:
-    """Node positions ``x_0 = 0 < ... < x_N = L`` (m), N = ``sim.bodies``.
+    """Node (hinge) positions ``x_0 = 0 < ... < x_N = L`` (m), N = ``sim.bodies``.
 
-    Every patch edge is a node. Between consecutive breakpoints (0, patch edges, L) the segments
-    are equal; the counts are chosen greedily to minimise the longest segment (each interval gets
-    at least one, a patch at the free end two). Segments are then near the nominal ``L/N``; only
-    an interval that is itself shorter than ``L/(2N)`` (a patch when N < L / (2 pzt.length_m),
-    a tiny gap between two patches) gives a shorter one.
+    Every patch edge strictly inside the link is the MIDPOINT of a segment (a segment of length
+    ``2a`` centred on it, ``a = min(h/2, half the distance to the neighbouring edge, to 0 or to
+    L)``, h = L/N nominal). A hinge of the bar chain stands for the beam between the midpoints of
+    its two segments (:func:`hinge_regions`), so the hinges' regions then tile every patch
+    exactly: a hinge is wholly inside a patch or wholly outside it, and the patch's tendon is
+    +1 on the hinges inside (docs/chain.md shows why this beats nodes on the patch edges: the
+    A-type damping of modes 1-3). The default 50 mm patch at h = 50 mm gets one hinge, at its
+    centre. Between these fixed points the segments are equal; their counts are chosen greedily
+    to minimise the longest segment. Segments are near the nominal h; only a patch or a gap
+    shorter than h gives segments of that length.
     """
     length, n = cfg.beam.length_m, cfg.sim.bodies
-    tol = 1e-12 * length
-    raw = sorted({0.0, length, *(x for iv in cfg.patch_intervals() for x in iv)})
-    breaks = [raw[0]]
-    for x in raw[1:]:
-        if x - breaks[-1] > tol:
-            breaks.append(x)
-    breaks[-1] = length
-    gaps = np.diff(breaks)
-    # A patch at the free end needs a hinge inside it: its far edge has none (see patch_weights).
-    least = np.ones(len(gaps), int)
-    if any(abs(e - length) <= tol and e - s_ > tol for s_, e in cfg.patch_intervals()):
-        least[-1] = 2
-    if least.sum() > n:
-        raise ConfigError(
-            f"sim.bodies = {n}: the patch layout needs one body per interval between patch "
-            f"edges (two in a patch at the free end); must be >= {least.sum()}")
+    tol = 1e-9 * length
     h = length / n
-    counts = np.maximum(least, np.floor(gaps / h + 1e-9)).astype(int)
+    edges = _unique([x for iv in cfg.patch_intervals() for x in iv if tol < x < length - tol], tol)
+    around = [0.0, *edges, length]
+    fixed = [0.0, length]
+    for k, x in enumerate(edges, start=1):
+        a = min(h / 2, (x - around[k - 1]) / 2, (around[k + 1] - x) / 2)
+        fixed += [x - a, x + a]
+    breaks = _unique(fixed, tol)
+    gaps = np.diff(breaks)
+    if len(gaps) > n:
+        raise ConfigError(
+            f"sim.bodies = {n}: the patch layout needs {len(gaps)} bodies (one per interval "
+            f"between the segments centred on patch edges); must be >= {len(gaps)}")
+    counts = np.maximum(1, np.floor(gaps / h + 1e-9)).astype(int)
     while counts.sum() > n:  # remove from the interval whose segments are shortest
-        can = np.nonzero(counts > least)[0]
+        can = np.nonzero(counts > 1)[0]
         counts[can[np.argmin(gaps[can] / counts[can])]] -= 1
     while counts.sum() < n:  # add to the interval whose segments are longest
         counts[np.argmax(gaps / counts)] += 1
@@ -120,6 +124,15 @@ def segment_nodes(cfg: Config) -> np.ndarray:
     nodes = np.asarray(nodes)
     nodes[-1] = length
     return nodes
+
+
+def _unique(values, tol: float) -> list[float]:
+    """Sorted values with near-duplicates (closer than ``tol``) merged."""
+    out: list[float] = []
+    for x in sorted(values):
+        if not out or x - out[-1] > tol:
+            out.append(float(x))
+    return out
 
 
 def _layers(cfg: Config, covered: bool):
@@ -218,16 +231,15 @@ def patch_weights(cfg: Config, nodes: np.ndarray, stiffness: np.ndarray) -> np.n
     deflection ``D = int_patch (L - x) dx/EI``. The chain's static hinge angles are
     ``q_j = c V w_ij / k_j``, its tip slope ``sum_j q_j`` and deflection ``sum_j q_j (L - x_j)``.
 
-    Start from ``w0_ij = k_j int_{region j within patch i} dx/EI`` (region j: from the middle of
-    the segment before hinge j to the middle of the one after; the last region extends to the
-    free end): hinge j then turns by exactly the FE curvature integrated over its share of the
-    patch, so ``S`` is matched for any stiffnesses, and ``D`` too when the patch's segments are
-    equal (:func:`segment_nodes` makes them so), by symmetry. A patch at the free end has no
-    hinge at its far edge; there ``w0`` misses ``D``. The weights are therefore the minimum-norm
-    correction of ``w0``, on the hinges at and inside the patch, that meets both equations
-    exactly; for an interior patch the correction is zero to rounding. For untuned stiffness a
-    hinge strictly inside a uniform patch gets w = 1, an edge hinge the fraction of its
-    compliance that lies inside the patch.
+    Start from ``w0_ij = k_j int_{region j within patch i} dx/EI`` (:func:`hinge_regions`; the
+    last region extended to the free end): hinge j turns by exactly the FE curvature integrated
+    over its share of the patch, which matches ``S``, and ``D`` when the hinges sit at the
+    centres of their shares (equal segments inside the patch). With the layout of
+    :func:`segment_nodes` and the patch hinges' bar-chain stiffness (the tuning leaves them
+    alone), ``w0 = 1`` on the hinges inside an interior patch and 0 elsewhere. Then the
+    minimum-norm correction of ``w0`` on the hinges inside the patch that meets both equations
+    exactly (zero to rounding for an interior patch; a patch at the free end, whose far edge
+    has no segment centred on it, gets w = 4/3 on its one hinge at N = 20).
     """
     regions = hinge_regions(nodes)
     regions[-1, 1] = nodes[-1]
@@ -238,12 +250,18 @@ def patch_weights(cfg: Config, nodes: np.ndarray, stiffness: np.ndarray) -> np.n
     for i, (s, e) in enumerate(cfg.patch_intervals()):
         w0 = np.array([stiffness[j] * _compliance(cfg, a, b, patch=i)
                        for j, (a, b) in enumerate(regions)])
-        on = np.nonzero((x >= s - tol) & (x <= e + tol))[0]
+        on = np.nonzero((x >= s - tol) & (x <= e + tol) & (w0 != 0))[0]
         A = np.stack([1.0 / stiffness[on], (length - x[on]) / stiffness[on]])
         target = np.array([_compliance(cfg, s, e, patch=i), _moment_compliance(cfg, s, e, i)])
         w[i] = w0
         w[i, on] += np.linalg.pinv(A) @ (target - A @ w0[on])
-    return w
+    return np.where(np.abs(w - 1.0) < 1e-12, 1.0, w)
+
+
+def patch_hinges(cfg: Config, nodes: np.ndarray) -> np.ndarray:
+    """(N,) bool: hinges whose region overlaps a patch (their stiffness stays untuned)."""
+    return np.array([any(_compliance(cfg, a, b, patch=i) > 0 for i in range(len(cfg.patches)))
+                     for a, b in hinge_regions(nodes)], bool)
 
 
 def _moment_compliance(cfg: Config, s: float, e: float, patch: int) -> float:
@@ -289,7 +307,8 @@ def chain_params(cfg: Config, tuned: bool | None = None,
     if tuned:
         from . import chain_tuning
 
-        k, residual = chain_tuning.tune_stiffness(cfg, nodes, inertia, k, tune_modes)
+        k, residual = chain_tuning.tune_stiffness(cfg, nodes, inertia, k, tune_modes,
+                                                  frozen=patch_hinges(cfg, nodes))
     return ChainParams(nodes, inertia, k, patch_weights(cfg, nodes, k), tuned, residual)
 
 
@@ -344,11 +363,11 @@ def build_mjcf(cfg: Config, tuned: bool | None = None, locked_hub: bool = False,
                         size=[(v - u) / 2, p.thickness_m / 2, p.width_m / 2],
                         pos=[0.5 * (u + v) - a, sign * off, 0], rgba=PZT_RGBA, mass=0)
         seg.add("site", name=f"node{j}", pos=[0, 0, 0])
+        last = j == par.n_bodies - 1
         for i, (s, en) in enumerate(intervals):
-            if abs(s - a) <= 1e-12 * b.length_m:
-                seg.add("site", name=f"pzt{i + 1}_start", pos=[0, 0, 0], rgba=PZT_RGBA)
-            if abs(en - e) <= 1e-12 * b.length_m:
-                seg.add("site", name=f"pzt{i + 1}_end", pos=[e - a, 0, 0], rgba=PZT_RGBA)
+            for name, x in (("start", s), ("end", en)):
+                if a <= x < e or (last and x == e):
+                    seg.add("site", name=f"pzt{i + 1}_{name}", pos=[x - a, 0, 0], rgba=PZT_RGBA)
         if j == par.n_bodies - 1:
             seg.add("site", name=f"node{j + 1}", pos=[e - a, 0, 0])
             seg.add("site", name="tip", pos=[e - a, 0, 0], rgba=[0.9, 0.1, 0.1, 1.0])

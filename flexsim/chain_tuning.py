@@ -70,7 +70,8 @@ def fe_targets(cfg: Config, n_modes: int) -> np.ndarray:
 
 
 def tune_stiffness(cfg: Config, nodes: np.ndarray, inertia, k0: np.ndarray,
-                   n_modes: int | None = None, max_iter: int = 50, tol: float = 1e-12):
+                   n_modes: int | None = None, frozen: np.ndarray | None = None,
+                   max_iter: int = 50, tol: float = 1e-12):
     """Tuned stiffnesses (N,) N m/rad and the residual ``omega/omega_FE - 1`` (K,).
 
     ``n_modes`` defaults to ``chain.tune_modes``. At most ``N // 3`` modes are tuned (K =
@@ -78,12 +79,15 @@ def tune_stiffness(cfg: Config, nodes: np.ndarray, inertia, k0: np.ndarray,
     forcing more of its modes onto the FE ones drives the stiffnesses far from the bar chain
     (at N = 10, tuning 5 modes does not converge). Raises :class:`ConfigError` if Gauss-Newton
     does not reach ``tol`` in ``max_iter`` iterations (it converges quadratically, in a handful).
+    ``frozen`` (N,) bool: hinges kept at ``k0`` (the patch hinges, so that a patch's tendon
+    stays +1 and its local compliance that of the FE patch; docs/chain.md).
     """
     if n_modes is None:
         n_modes = cfg.chain.tune_modes
     n_modes = max(1, min(n_modes, len(k0) // 3))
     target = fe_targets(cfg, n_modes)
     M = chain_mass_matrix(nodes, inertia)
+    free = np.ones(len(k0), bool) if frozen is None else ~np.asarray(frozen, bool)
     z0 = np.log(k0)
     z = z0.copy()
     for _ in range(max_iter):
@@ -92,9 +96,9 @@ def tune_stiffness(cfg: Config, nodes: np.ndarray, inertia, k0: np.ndarray,
         r = np.log(omega / target)
         if np.max(np.abs(r)) < tol:
             break
-        J = (k[None, :] * phi.T**2) / (2.0 * omega[:, None] ** 2)
+        J = (k[None, free] * phi[free].T ** 2) / (2.0 * omega[:, None] ** 2)
         # Newton step towards r = 0 that keeps z as close to z0 as the K equations allow.
-        z = z0 + np.linalg.pinv(J) @ (J @ (z - z0) - r)
+        z[free] = z0[free] + np.linalg.pinv(J) @ (J @ (z[free] - z0[free]) - r)
     else:
         raise ConfigError(
             f"chain.tune_modes = {n_modes}: stiffness tuning of {len(k0)} bodies did not converge "

@@ -24,14 +24,30 @@ def locked():
 
 
 @pytest.mark.parametrize("bodies", [10, 20, 33, 60])
-def test_nodes_hold_every_patch_edge_and_segments_stay_near_nominal(bodies):
+def test_patch_edges_are_segment_midpoints_and_segments_stay_near_nominal(bodies):
     cfg = config.load(overrides=[f"sim.bodies={bodies}"])
     nodes = chain.segment_nodes(cfg)
     assert len(nodes) == bodies + 1 and nodes[0] == 0.0 and nodes[-1] == cfg.beam.length_m
+    assert np.all(np.diff(nodes) > 0)
+    mid = 0.5 * (nodes[:-1] + nodes[1:])
     for s, e in cfg.patch_intervals():
-        assert np.min(np.abs(nodes - s)) < 1e-12 and np.min(np.abs(nodes - e)) < 1e-12
+        assert np.min(np.abs(mid - s)) < 1e-12 and np.min(np.abs(mid - e)) < 1e-12
+    # So no hinge's region straddles a patch edge.
+    for a, b in chain.hinge_regions(nodes):
+        for s, e in cfg.patch_intervals():
+            assert b <= s + 1e-12 or a >= e - 1e-12 or (a >= s - 1e-12 and b <= e + 1e-12)
     # Issue 3: none shorter than half the nominal length (the default layout has no tiny gaps).
-    assert np.min(np.diff(nodes)) >= 0.5 * cfg.beam.length_m / bodies
+    assert np.min(np.diff(nodes)) >= 0.5 * cfg.beam.length_m / bodies - 1e-12
+
+
+def test_patch_tendons_are_plus_one_on_the_hinges_inside():
+    # The contract: coefficient +1 on every hinge inside an (interior) patch span, 0 elsewhere.
+    par = chain.chain_params(DEFAULT)
+    x = par.nodes_m[:-1]
+    for i, (s, e) in enumerate(DEFAULT.patch_intervals()):
+        inside = (x > s) & (x < e)
+        assert inside.sum() >= 1
+        np.testing.assert_array_equal(par.patch_weights[i], inside.astype(float))
 
 
 def test_too_few_bodies_for_the_layout_is_a_one_line_config_error():
@@ -61,21 +77,23 @@ def test_bar_chain_of_a_uniform_beam_is_ei_over_l_with_a_2ei_over_l_root():
     np.testing.assert_allclose(k, [2 * ei / l] + [ei / l] * 9, rtol=1e-12)
 
 
-def test_series_average_inside_and_across_a_patch():
-    # 60 bodies: each patch spans 3 segments. Hinges strictly inside see the patch EI only;
-    # an edge hinge's compliance is half bare, half covered (equal segment lengths here).
+def test_series_average_inside_a_patch_and_untuned_patch_hinges():
+    # 60 bodies: each patch spans 3 hinge regions. Their stiffness is EI_patch over the region
+    # length, and the tuning leaves them so (chain.patch_hinges), hence weight exactly 1.
     cfg = config.load(overrides=["sim.bodies=60"])
     nodes = chain.segment_nodes(cfg)
     k = chain.bar_chain_stiffness(cfg, nodes)
-    ei_b, ei_p = bare_section(cfg).ei_nm2, patch_section(cfg).ei_nm2
+    ei_p = patch_section(cfg).ei_nm2
+    regions = chain.hinge_regions(nodes)
     s, e = cfg.patch_intervals()[0]
-    js, je = np.argmin(abs(nodes - s)), np.argmin(abs(nodes - e))
-    lp = np.diff(nodes)[js]
-    np.testing.assert_allclose(k[js + 1:je], ei_p / lp, rtol=1e-12)
-    lb = np.diff(nodes)[js - 1]
-    np.testing.assert_allclose(k[js], 1 / (lb / 2 / ei_b + lp / 2 / ei_p), rtol=1e-12)
-    w = chain.patch_weights(cfg, nodes, k)
-    np.testing.assert_allclose(w[0, js + 1:je], 1.0, rtol=1e-12)  # the "+1 inside the span"
+    inside = (nodes[:-1] > s) & (nodes[:-1] < e)
+    assert inside.sum() == 3
+    np.testing.assert_allclose(k[inside], ei_p / np.diff(regions[inside], axis=1)[:, 0],
+                               rtol=1e-12)
+    par = chain.chain_params(cfg)
+    np.testing.assert_array_equal(par.stiffness_nm_per_rad[chain.patch_hinges(cfg, nodes)],
+                                  k[chain.patch_hinges(cfg, nodes)])
+    np.testing.assert_array_equal(par.patch_weights[0], inside.astype(float))
 
 
 # --- frequencies
