@@ -47,6 +47,7 @@ API:
   patch weights, tuning residual).
 - ``build_mjcf(cfg, tuned=None, locked_hub=False, params=None) -> mjcf.RootElement``.
 - ``build_model(cfg, tuned=None, locked_hub=False) -> (mujoco.MjModel, ChainInfo)``.
+- ``l_lever_arms(cfg, nodes) -> (p, N)``: the linearised L-signal map from hinge rates.
 - ``chain_frequencies(cfg, n_modes, tuned=None) -> (n_modes,)`` rad/s, hub locked, from the
   MuJoCo mass matrix and joint stiffness (:mod:`flexsim.crosscheck`).
 - ``ChainSignals(model)``: ``hub_angle(data)``, ``hub_rate(data)``, ``a_signal(data)`` (p,),
@@ -271,6 +272,17 @@ def _moment_compliance(cfg: Config, s: float, e: float, patch: int) -> float:
     ei = patch_section(cfg).ei_nm2
     length = cfg.beam.length_m
     return ((length - s) ** 2 - (length - e) ** 2) / (2.0 * ei)
+
+
+def l_lever_arms(cfg: Config, nodes: np.ndarray) -> np.ndarray:
+    """(p, N) linearised L-signal map: ``l_signal ~ l_lever_arms @ hinge_qvel`` near the straight
+    link. A point at x on the chain moves in the hub frame with ``sum_{x_j < x} (x - x_j) q_j'``;
+    the L signal is that of the patch end (x = e_i) minus that of its start (x = s_i). The patch
+    edges are mid-segment points, not nodes (:func:`segment_nodes`). Exact to first order in
+    the hinge angles (the sensors, :meth:`ChainSignals.l_signal`, are exact)."""
+    x = nodes[:-1]
+    return np.array([np.maximum(0.0, e - x) - np.maximum(0.0, s - x)
+                     for s, e in cfg.patch_intervals()]).reshape(len(cfg.patches), len(x))
 
 
 @dataclass(frozen=True)
@@ -522,5 +534,6 @@ def nominal_length(cfg: Config) -> float:
 __all__ = [
     "ChainInfo", "ChainParams", "ChainSignals", "SegmentInertia", "bar_chain_stiffness",
     "build_mjcf", "build_model", "chain_frequencies", "chain_params", "hinge_regions",
-    "nominal_length", "patch_weights", "segment_inertia", "segment_nodes",
+    "l_lever_arms", "nominal_length", "patch_hinges", "patch_weights", "segment_inertia",
+    "segment_nodes",
 ]

@@ -299,3 +299,17 @@ def test_contract_names_exist():
     for name in ["tip", "node0", f"node{DEFAULT.sim.bodies}"]:
         model.site(name)
     assert model.actuator(0).name == "hub" and model.actuator(1).name == "pzt1"
+
+
+def test_linear_l_lever_arms_match_the_sensors_near_the_straight_link():
+    # Small state (hinge angles ~1e-4 rad): the linearised map differs from the exact sensor by
+    # terms of order q^2 ~ 1e-8 relative; 1e-6 leaves a margin.
+    model, info = chain.build_model(DEFAULT)
+    sig = chain.ChainSignals(model)
+    rng = np.random.default_rng(5)
+    data = mujoco.MjData(model)
+    data.qpos[sig.hinge_qpos] = 1e-4 * rng.normal(size=len(sig.hinge_qpos))
+    data.qvel[:] = rng.normal(size=model.nv)
+    mujoco.mj_forward(model, data)
+    lin = chain.l_lever_arms(DEFAULT, info.params.nodes_m) @ data.qvel[sig.hinge_qvel]
+    np.testing.assert_allclose(sig.l_signal(data), lin, rtol=1e-6)
