@@ -14,8 +14,8 @@ signal ``l_m_s``, encoder hub angle and its filtered rate), held until the next 
 
 The true beam enters as the tangent angle ``psi`` (rad, hub frame) at the zone edges. For the
 MuJoCo chain, whose bending is concentrated in hinges, :func:`chain_tangent_angle` spreads each
-hinge's angle uniformly over the stretch of beam it stands for
-(:func:`flexsim.chain.hinge_regions`), so a zone reads the rotation of the hinges inside it plus
+hinge's angle over the stretch of beam it stands for (:func:`flexsim.chain.hinge_regions`) in
+proportion to the bending compliance, so a zone reads the rotation of the hinges inside it plus
 the shares of those at its edges.
 """
 
@@ -36,14 +36,42 @@ from .filters import ButterworthLowPass
 from .shapetape import ShapeTape, equal_zones
 
 
-def chain_tangent_angle(regions_m: np.ndarray, hinge_angles_rad: np.ndarray, s_m) -> np.ndarray:
+def compliance_profile(cfg: Config) -> tuple[np.ndarray, np.ndarray]:
+    """Cumulative bending compliance ``C(x) = int_0^x dx / EI`` (rad/(N m)) of the link, as
+    breakpoints ``x_m`` and values ``c`` (piecewise linear between them; EI of
+    :mod:`flexsim.section`, the patch-covered one on the patches)."""
+    from ..section import bare_section, patch_section
+
+    bare = bare_section(cfg).ei_nm2
+    covered = patch_section(cfg).ei_nm2 if cfg.patches else bare
+    iv = cfg.patch_intervals()
+    x = np.unique(np.concatenate([[0.0, cfg.beam.length_m], np.ravel(iv) if iv else []]))
+    mid = 0.5 * (x[:-1] + x[1:])
+    on = np.zeros(len(mid), bool)
+    for a, b in iv:
+        on |= (mid > a) & (mid < b)
+    flex = np.where(on, 1.0 / covered, 1.0 / bare)
+    return x, np.concatenate([[0.0], np.cumsum(flex * np.diff(x))])
+
+
+def chain_tangent_angle(regions_m: np.ndarray, hinge_angles_rad: np.ndarray, s_m,
+                        compliance=None) -> np.ndarray:
     """Tangent angle (q,) rad at arc lengths ``s_m`` (q,) of a hinge chain.
 
-    ``regions_m`` (N, 2): the beam stretch ``[lo_j, hi_j]`` of hinge j; ``hinge_angles_rad`` (N,):
-    the hinge angles (the root hinge first). ``psi(s) = sum_j q_j clip((s - lo_j)/(hi_j - lo_j),
-    0, 1)``: piecewise linear, equal to the sum of all hinge angles past the last region."""
+    ``regions_m`` (N, 2): the beam stretch ``[lo_j, hi_j]`` hinge j stands for;
+    ``hinge_angles_rad`` (N,): the hinge angles (root first). Each hinge's angle is spread over
+    its stretch in proportion to the bending compliance ``int dx/EI`` (the curvature ``M/EI`` of
+    a locally constant moment), ``psi(s) = sum_j q_j [C(clip(s, lo_j, hi_j)) - C(lo_j)] /
+    [C(hi_j) - C(lo_j)]``; ``compliance`` = ``(x_m, c)`` from :func:`compliance_profile`, or None
+    for a uniform section (spread by length)."""
     lo, hi = regions_m[:, 0], regions_m[:, 1]
-    frac = np.clip((np.asarray(s_m, float)[:, None] - lo[None]) / (hi - lo)[None], 0.0, 1.0)
+    s = np.clip(np.asarray(s_m, float)[:, None], lo[None], hi[None])
+    if compliance is None:
+        frac = (s - lo[None]) / (hi - lo)[None]
+    else:
+        x, c = compliance
+        c_lo, c_hi = np.interp(lo, x, c), np.interp(hi, x, c)
+        frac = (np.interp(s, x, c) - c_lo[None]) / (c_hi - c_lo)[None]
     return frac @ np.asarray(hinge_angles_rad, float)
 
 
@@ -156,6 +184,7 @@ class ExperimentLoop:
         self.internal_law = PztFeedback(law.name, np.zeros(law.n_patches),
                                         np.zeros(law.n_patches), law.v_max)
         self._regions = chain.hinge_regions(chain.segment_nodes(cfg))
+        self._compliance = compliance_profile(cfg)
         self._next_t = 0.0
         self._hub_ctrl = 0.0
         self._command = np.zeros(law.n_patches)
@@ -187,7 +216,8 @@ class ExperimentLoop:
 
     def _sample(self, t: float, data) -> None:
         edges = self.sensors.edges_m
-        psi = chain_tangent_angle(self._regions, data.qpos[self._hinge_qpos], edges)
+        psi = chain_tangent_angle(self._regions, data.qpos[self._hinge_qpos], edges,
+                                  self._compliance)
         theta = float(data.qpos[self._hub_qpos])
         ref = float(self.profile.angle(t))
         r = self.sensors.sample(psi, theta, ref)
