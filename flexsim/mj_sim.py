@@ -43,13 +43,13 @@ PRESCRIBED_ARMATURE_FACTOR = 1.0e4
 def l_matrix(nodes_m: np.ndarray, patch_spans, n_hinges: int) -> np.ndarray:
     """(p, N) map from hinge rates to the L signals of the undeformed chain.
 
-    The hub-frame y velocity of node k is ``sum_{j<k} (x_k - x_j) q'_j`` (hinge j at node j);
-    the L signal of a patch [s, e] is that of its end node minus that of its start node."""
+    The hub-frame y velocity of the centreline point at x (on the segment that holds it) is
+    ``sum_j max(0, x - x_j) q'_j`` (hinge j at node x_j); the L signal of a patch [s, e] is that
+    of its end point minus that of its start point. Patch edges need not be nodes."""
+    x = np.asarray(nodes_m[:n_hinges], float)
     out = np.zeros((len(patch_spans), n_hinges))
     for i, (s, e) in enumerate(patch_spans):
-        js, je = (int(np.argmin(np.abs(nodes_m - x))) for x in (s, e))
-        for j in range(n_hinges):
-            out[i, j] = max(0.0, nodes_m[je] - nodes_m[j]) - max(0.0, nodes_m[js] - nodes_m[j])
+        out[i] = np.maximum(0.0, e - x) - np.maximum(0.0, s - x)
     return out
 
 

@@ -147,3 +147,26 @@ def test_cli_bad_controller_is_a_usage_error(capsys):
     with pytest.raises(SystemExit) as e:
         main(["simulate", "--controller", "Q"])
     assert e.value.code == 2
+
+
+@pytest.mark.parametrize("path", [None, "configs/ltype_tip.toml"])
+def test_mujoco_loop_signals_match_the_chain_sensors(path):
+    """The loop's L signal (undeformed lever arms) and its planar kinematics agree with the
+    chain's own sensors (ChainSignals) at a random small state: L to 1e-6 relative (the
+    linearisation error is of the order of the squared hinge angles, 1e-8 here), node
+    positions to rounding."""
+    import mujoco
+
+    from flexsim import mj_sim
+
+    root = __import__("pathlib").Path(__file__).resolve().parents[1]
+    cfg = config.load(root / path if path else None)
+    model, data, sig, ex = mj_sim.prepare(cfg, PztFeedback.from_config(cfg, "composite"))
+    rng = np.random.default_rng(1)
+    data.qvel[:] = 1e-2 * rng.normal(size=model.nv)
+    data.qpos[:] = 1e-4 * rng.normal(size=model.nq)
+    mujoco.mj_forward(model, data)
+    np.testing.assert_allclose(ex["lmat"] @ data.qvel[sig.hinge_qvel], sig.l_signal(data),
+                               rtol=1e-6)
+    nodes = mj_sim.planar_nodes(ex["info"].params.nodes_m, data.qpos[sig.hinge_qpos][None])[0]
+    np.testing.assert_allclose(nodes, sig.node_positions(data), atol=1e-15)
