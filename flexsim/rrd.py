@@ -113,6 +113,35 @@ def log_run(rec, res, v_max: float) -> None:
             continue
         rr.send_columns(f"series/{qty}/{name}", indexes=st, recording=rec,
                         columns=rr.Scalars.columns(scalars=np.asarray(values, float)[sel]))
+    if res.sensed:
+        log_sensed(rec, res, name)
+
+
+def log_sensed(rec, res, name: str) -> None:
+    """Experiment runs (issue 6): the sensed signals at the loop's sample instants, each beside
+    its true counterpart in the same series view: ``series/tip_deflection_m/{run}_sensed``
+    (ShapeTape rebuild), ``series/hub_angle_rad/{run}_encoder``,
+    ``series/a_signal_pzt{i}_rad_s/{run}_sensed``, ``series/l_signal_pzt{i}_m_s/{run}_sensed``,
+    ``series/voltage_pzt{i}_v/{run}_command`` (before the amplifier), and per ShapeTape zone k
+    ``series/curvature_zone{k}_per_m/{run}_sensed`` and ``.../{run}_true``."""
+    import rerun as rr
+
+    s = res.sensed
+    st = [rr.TimeColumn("t", duration=np.asarray(s["t_s"], float))]
+
+    def send(path, values):
+        rr.send_columns(path, indexes=st, recording=rec,
+                        columns=rr.Scalars.columns(scalars=np.asarray(values, float)))
+
+    send(f"series/tip_deflection_m/{name}_sensed", s["tip_w_m"])
+    send(f"series/hub_angle_rad/{name}_encoder", s["hub_angle_rad"])
+    for i in range(s["a_rad_s"].shape[1]):
+        send(f"series/a_signal_pzt{i + 1}_rad_s/{name}_sensed", s["a_rad_s"][:, i])
+        send(f"series/l_signal_pzt{i + 1}_m_s/{name}_sensed", s["l_m_s"][:, i])
+        send(f"series/voltage_pzt{i + 1}_v/{name}_command", s["command_v"][:, i])
+    for k in range(s["curvature_per_m"].shape[1]):
+        send(f"series/curvature_zone{k + 1}_per_m/{name}_sensed", s["curvature_per_m"][:, k])
+        send(f"series/curvature_zone{k + 1}_per_m/{name}_true", s["true_curvature_per_m"][:, k])
 
 
 def blueprint(results):
@@ -123,6 +152,12 @@ def blueprint(results):
     series = [rrb.TimeSeriesView(origin="series/tip_deflection_m", name="tip deflection (m)")]
     series += [rrb.TimeSeriesView(origin=f"series/voltage_pzt{i + 1}_v", name=f"PZT {i + 1} voltage (V)")
                for i in range(p)]
+    if any(r.sensed for r in results):  # experiment runs: sensed beside true
+        series += [rrb.TimeSeriesView(origin=f"series/a_signal_pzt{i + 1}_rad_s",
+                                      name=f"PZT {i + 1} A signal, true and sensed (rad/s)")
+                   for i in range(p)]
+        series.append(rrb.TimeSeriesView(origin="series/curvature_zone1_per_m",
+                                         name="ShapeTape zone 1 curvature, true and sensed (1/m)"))
     series += [rrb.TimeSeriesView(origin="series/hub_angle_rad", name="hub angle (rad)"),
                rrb.TimeSeriesView(origin="series/hub_torque_nm", name="hub torque (N m)"),
                rrb.TimeSeriesView(origin="series/lyapunov_j", name="Lyapunov V (J)")]

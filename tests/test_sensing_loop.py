@@ -135,3 +135,25 @@ def test_experiment_scenario_on_the_fe_model_is_a_one_line_usage_error():
                         "--model", "fe"], capture_output=True, text=True)
     assert r.returncode == 2
     assert r.stderr.strip().count("\n") == 0 and "--model mujoco" in r.stderr
+
+
+def test_experiment_rrd_holds_sensed_beside_true(tmp_path):
+    """An experiment run's recording carries the sensed series under the same series paths as
+    the true ones (one view each shows both): tip, encoder, A/L signals, zone curvatures."""
+    from flexsim import simulate
+    from flexsim.rrd import write_rrd
+
+    cfg = config.load(None, ["sim.duration_s=1.0", "maneuver.rise_time_s=0.5",
+                             "actuation.slew_time_s=0.5"])
+    res = simulate.simulate(cfg, "composite", scenario="experiment")
+    path = tmp_path / "exp.rrd"
+    write_rrd(path, [res], cfg)
+    blob = path.read_bytes()
+    for entity in ("series/tip_deflection_m/mujoco_composite_sensed",
+                   "series/tip_deflection_m/mujoco_composite",
+                   "series/hub_angle_rad/mujoco_composite_encoder",
+                   "series/a_signal_pzt1_rad_s/mujoco_composite_sensed",
+                   "series/l_signal_pzt3_m_s/mujoco_composite_sensed",
+                   "series/curvature_zone7_per_m/mujoco_composite_true",
+                   "series/curvature_zone7_per_m/mujoco_composite_sensed"):
+        assert entity.encode() in blob, entity
