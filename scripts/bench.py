@@ -1,0 +1,148 @@
+"""Real-time factors of the default 12 s composite slew on each model, and where the time goes.
+
+    .venv/bin/python scripts/bench.py [--repeat 3] [--set section.key=value ...]
+
+One core: BLAS threads are limited to 1 (MuJoCo steps on one thread anyway). For each model it
+times the whole run (``flexsim.simulate.simulate``, the simulated window is ``sim.duration_s``)
+and, separately on the same model, the loop's parts:
+
+- MuJoCo: ``build`` (chain parameters, tuning and compilation, once per configuration: cached
+  by later runs), ``physics`` (``mj_step`` alone, same steps), ``control`` (the run's loop
+  without its logging, minus physics: hub reference and the backward-Euler L part),
+  ``logging`` (the rest of the run: copying the state every step, the series computed after);
+- FE: ``physics`` (the exact exponential update alone), ``control`` (feedback demand and
+  saturation, the same number of times), ``logging`` (the rest).
+
+Real-time factor = simulated seconds / wall seconds of the run (build excluded; printed too).
+Prints the best of ``--repeat`` runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("MKL_NUM_THREADS", "1")
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import numpy as np  # noqa: E402
+
+from controllers import PztFeedback  # noqa: E402
+from flexsim import config, fe, fe_sim, maneuver, mj_sim  # noqa: E402
+from flexsim.simulate import simulate  # noqa: E402
+
+
+def best(fn, repeat):
+    times = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t)
+    return min(times)
+
+
+def bench_mujoco(cfg, repeat):
+    import mujoco
+
+    law = PztFeedback.from_config(cfg, "composite")
+    profile = maneuver.build(cfg)
+    mj_sim._params.cache_clear()
+    build = best(lambda: mj_sim.prepare(cfg, law), 1)
+    total = best(lambda: simulate(cfg, "composite", "mujoco"), repeat)
+    model, data, sig, ex = mj_sim.prepare(cfg, law)
+    n = int(round(cfg.sim.duration_s / cfg.sim.timestep_s)) + 1
+    ref = profile.angle(np.arange(n) * cfg.sim.timestep_s)
+    hub = sig.hub_actuator_id
+
+    def physics():
+        mujoco.mj_resetData(model, data)
+        for k in range(n):
+            data.ctrl[hub] = ref[k]
+            mujoco.mj_step(model, data)
+
+    pz, hv, gain, s_mat, dof_q = sig.pzt_actuator_ids, sig.hinge_qvel, ex["gain"], ex["s_mat"], \
+        ex["dof_q"]
+    h, vmax = cfg.sim.timestep_s, law.v_max
+
+    def with_control():  # the loop of mj_sim.run without its logging
+        mujoco.mj_resetData(model, data)
+        for k in range(n):
+            data.ctrl[hub] = ref[k]
+            mujoco.mj_step(model, data)
+            v_a = data.actuator_force[pz]
+            v_l = np.clip(v_a - s_mat @ data.qvel[hv], -vmax, vmax) - v_a
+            dv = gain @ v_l
+            data.qvel += dv
+            data.qpos[dof_q] += h * dv
+
+    phys = best(physics, repeat)
+    ctrl = max(0.0, best(with_control, repeat) - phys)
+    return {"build": build, "total": total, "physics": phys, "control": ctrl,
+            "logging": max(0.0, total - phys - ctrl)}
+
+
+def bench_fe(cfg, repeat):
+    law = PztFeedback.from_config(cfg, "composite")
+    total = best(lambda: simulate(cfg, "composite", "fe"), repeat)
+    md = fe_sim.Modal(fe.assemble(cfg), cfg.sim.fe_modes)
+    m = md.omega.size
+    Mq = np.block([[np.eye(m), md.a[:, None]], [md.a[None, :], np.array([[md.J]])]])
+    Kq = np.zeros((m + 1, m + 1))
+    Kq[:m, :m] = md.k
+    Cq = np.zeros_like(Kq)
+    Cq[:m, :m] = md.damping(law.k_L, law.k_A, np.ones(len(law.k_L), bool))
+    phi, ga, g1 = fe_sim._discretise(Mq, Cq, Kq, cfg.sim.timestep_s)
+    n = int(round(cfg.sim.duration_s / cfg.sim.timestep_s)) + 1
+    x, f = np.zeros(2 * (m + 1)), np.zeros(m + 1)
+
+    def physics():
+        y = x
+        for _ in range(n):
+            y = phi @ y + ga @ f + g1 @ f
+
+    def control():
+        v = np.zeros(m)
+        for _ in range(n):
+            a, l_ = md.b @ v, md.l @ v
+            d = -law.k_L * l_ - law.k_A * a
+            np.clip(d, -law.v_max, law.v_max)
+            np.abs(d) <= law.v_max
+
+    phys, ctrl = best(physics, repeat), best(control, repeat)
+    return {"build": 0.0, "total": total, "physics": phys, "control": ctrl,
+            "logging": max(0.0, total - phys - ctrl)}
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--set", dest="overrides", action="append", default=[])
+    args = ap.parse_args()
+    try:
+        from threadpoolctl import threadpool_limits
+
+        threadpool_limits(1)
+    except ImportError:
+        pass
+    cfg = config.load(None, args.overrides)
+    print(f"default slew: {cfg.maneuver.angle_deg:g} deg {cfg.maneuver.profile} over "
+          f"{cfg.maneuver.rise_time_s:g} s, window {cfg.sim.duration_s:g} s, h = "
+          f"{cfg.sim.timestep_s:g} s, composite controller, one core; best of {args.repeat}")
+    print(f"{'model':<7} {'real-time x':>11} {'run s':>7} {'physics':>8} {'control':>8} "
+          f"{'logging':>8} {'build s':>8}")
+    for name, fn in (("mujoco", bench_mujoco), ("fe", bench_fe)):
+        r = fn(cfg, args.repeat)
+        tot = r["total"]
+        print(f"{name:<7} {cfg.sim.duration_s / tot:>11.1f} {tot:>7.3f} "
+              f"{100 * r['physics'] / tot:>7.0f}% {100 * r['control'] / tot:>7.0f}% "
+              f"{100 * r['logging'] / tot:>7.0f}% {r['build']:>8.2f}")
+        sys.stdout.flush()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
