@@ -84,8 +84,15 @@ HUB_MASS_KG = 1.0  # on its own axis, so it has no effect on the motion; only th
 # --- geometry and sections ------------------------------------------------------------------
 
 
-def segment_nodes(cfg: Config) -> np.ndarray:
+LAYOUTS = ("midpoints", "nodes")
+
+
+def segment_nodes(cfg: Config, layout: str = "midpoints") -> np.ndarray:
     """Node (hinge) positions ``x_0 = 0 < ... < x_N = L`` (m), N = ``sim.bodies``.
+
+    ``layout = "nodes"`` instead puts a NODE on every patch edge (the layout the issue first
+    asked for; kept for the comparison in docs/chain.md: its hinges straddle the patch edges
+    and its A-type damping is several times FE's on modes 2 and 3).
 
     Every patch edge strictly inside the link is the MIDPOINT of a segment (a segment of length
     ``2a`` centred on it, ``a = min(h/2, half the distance to the neighbouring edge, to 0 or to
@@ -101,12 +108,14 @@ def segment_nodes(cfg: Config) -> np.ndarray:
     length, n = cfg.beam.length_m, cfg.sim.bodies
     tol = 1e-9 * length
     h = length / n
+    if layout not in LAYOUTS:
+        raise ValueError(f"layout = {layout!r}: must be one of {LAYOUTS}")
     edges = _unique([x for iv in cfg.patch_intervals() for x in iv if tol < x < length - tol], tol)
     around = [0.0, *edges, length]
     fixed = [0.0, length]
     for k, x in enumerate(edges, start=1):
         a = min(h / 2, (x - around[k - 1]) / 2, (around[k + 1] - x) / 2)
-        fixed += [x - a, x + a]
+        fixed += [x - a, x + a] if layout == "midpoints" else [x]
     breaks = _unique(fixed, tol)
     gaps = np.diff(breaks)
     if len(gaps) > n:
@@ -306,13 +315,14 @@ def _tuned(cfg: Config, tuned: bool | None) -> bool:
     return cfg.chain.tuned if tuned is None else bool(tuned)
 
 
-def chain_params(cfg: Config, tuned: bool | None = None,
-                 tune_modes: int | None = None) -> ChainParams:
+def chain_params(cfg: Config, tuned: bool | None = None, tune_modes: int | None = None,
+                 layout: str = "midpoints") -> ChainParams:
     """Bar-chain parameters of ``cfg``'s link, with the stiffnesses tuned to the FE model
     (:mod:`flexsim.chain_tuning`, ``tune_modes`` defaults to ``chain.tune_modes``) when
-    ``tuned`` (None: ``chain.tuned`` of the configuration)."""
+    ``tuned`` (None: ``chain.tuned`` of the configuration). ``layout``: see
+    :func:`segment_nodes`."""
     tuned = _tuned(cfg, tuned)
-    nodes = segment_nodes(cfg)
+    nodes = segment_nodes(cfg, layout)
     inertia = segment_inertia(cfg, nodes)
     k = bar_chain_stiffness(cfg, nodes)
     residual = np.zeros(0)

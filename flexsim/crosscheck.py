@@ -165,3 +165,64 @@ def release_test(cfg, tip_deflection_m: float = 0.005, duration_s: float = 10.0,
     return ReleaseResult(t, fe_tip, chain_tip, float(np.sqrt(np.mean(diff**2))),
                          float(np.sqrt(np.mean(fe_tip**2))), first_mode_period(t, fe_tip, cut),
                          first_mode_period(t, chain_tip, cut))
+
+
+def damped_eigenvalues(model, n_modes: int, eps: float = 1e-6) -> np.ndarray:
+    """First ``n_modes`` oscillatory eigenvalues ``a + i b`` (1/s) of the model at rest, from the
+    one-step map of ``mjd_transitionFD``: ``lambda = log(mu) / h`` (ordered by frequency b).
+    Includes whatever velocity terms the model has (joint damping, actuator bias velocity)."""
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    nx = 2 * model.nv + model.na
+    A = np.zeros((nx, nx))
+    mujoco.mjd_transitionFD(model, data, eps, True, A, None, None, None)
+    lam = np.log(np.linalg.eigvals(A).astype(complex)) / model.opt.timestep
+    lam = lam[lam.imag > 0]
+    return lam[np.argsort(lam.imag)][:n_modes]
+
+
+def a_type_comparison(cfg, n_modes: int = 3, params=None):
+    """Decay rates (1/s) of modes 1..n under the configuration's A-type gains (k_L set to 0):
+    ``(chain, fe)``, the chain's from :func:`damped_eigenvalues` with ``biasprm[2] = -k_A / c``
+    (hub locked), the FE's from :func:`flexsim.eigen.damped_modes` (2.49)-(2.51)."""
+    from . import eigen, fe
+    from .chain import ChainSignals, build_model
+
+    model, info = build_model(cfg, None, locked_hub=True, params=params)
+    ids = ChainSignals(model).pzt_actuator_ids
+    k_a = np.array([p.k_A for p in cfg.patches])
+    model.actuator_biasprm[ids, 2] = -k_a / info.moment_constant_nm_per_v
+    chain_a = damped_eigenvalues(model, n_modes).real
+    m = fe.assemble(cfg)
+    ref = eigen.damped_modes(m.M, m.feedback_damping(np.zeros_like(k_a), k_a), m.K, n_modes)
+    return chain_a, ref.a
+
+
+def free_hub_frequencies(cfg, n_modes: int = 4, tuned: bool | None = None):
+    """Flexible-mode frequencies (rad/s) with the hub FREE (no PD, no rotation rate): the chain's
+    from ``mj_fullM`` over all DOFs, the FE model's from ``[[J_h + D, A^T], [A, M]]`` and
+    ``diag(0, K)`` (2.32 linearised at rest). The rigid rotation (omega = 0) is dropped.
+    Returns ``(chain, fe)``, each (n_modes,)."""
+    from . import fe
+    from .chain import build_model
+
+    model, _ = build_model(cfg, tuned)
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    full = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, full)
+    stiff = np.zeros(model.nv)
+    stiff[model.jnt_dofadr] = model.jnt_stiffness
+    m = fe.assemble(cfg)
+    n = m.n_dof
+    M = np.zeros((n + 1, n + 1))
+    M[0, 0] = m.hub_inertia_kg_m2 + m.D
+    M[0, 1:] = M[1:, 0] = m.A
+    M[1:, 1:] = m.M
+    K = np.zeros((n + 1, n + 1))
+    K[1:, 1:] = m.K
+    out = []
+    for mass, k in ((full, np.diag(stiff)), (M, K)):
+        w2 = scipy.linalg.eigh(k, mass, eigvals_only=True, subset_by_index=[1, n_modes])
+        out.append(np.sqrt(w2))
+    return out[0], out[1]

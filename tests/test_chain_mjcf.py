@@ -60,3 +60,9 @@ def test_export_command_bad_folder_is_one_line_error(tmp_path):
     lines = [ln for ln in r.stderr.splitlines() if ln.strip() and "GLFW" not in ln
              and "warnings.warn" not in ln]
     assert len(lines) == 1 and lines[0].startswith("flexsim export-mjcf: error: ")
+
+
+def test_chain_tables_in_readme_and_docs_are_current():
+    r = subprocess.run([sys.executable, str(ROOT / "scripts" / "chain_table.py"), "--check"],
+                       capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert r.returncode == 0, r.stderr

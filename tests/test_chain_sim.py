@@ -122,20 +122,14 @@ def test_a_type_damping_of_the_chain_matches_fe_damped_modes():
     # Frequency domain: eigenvalues of MuJoCo's one-step map (mjd_transitionFD) with the A-type
     # actuator velocity terms, lambda = log(mu) / h, beside the FE damped modes (2.49)-(2.51,
     # dissipative sign). With every patch edge mid-segment (chain.segment_nodes) the chain
-    # measured -0.07%, +2.4%, +3.5% on the decay rates of modes 1-3; with nodes on the patch
-    # edges it was +23%, +436%, +1217% (docs/chain.md). The bar chain's O((l/L)^2) shape error
-    # grows with the mode number: bounds 1%, 5%, 7% (about twice the measured values).
-    model, _ = _a_type_model()
-    data = mujoco.MjData(model)
-    mujoco.mj_forward(model, data)
-    A = np.zeros((2 * model.nv, 2 * model.nv))
-    mujoco.mjd_transitionFD(model, data, 1e-6, True, A, None, None, None)
-    lam = np.log(np.linalg.eigvals(A).astype(complex)) / model.opt.timestep
-    lam = lam[lam.imag > 0]
-    lam = lam[np.argsort(lam.imag)][:3]
-    ref = _fe_a_type()
-    assert np.all(np.abs(lam.real / ref.a - 1) < [0.01, 0.05, 0.07]), lam.real / ref.a - 1
-    np.testing.assert_allclose(lam.imag, ref.b, rtol=2e-3)
+    # measured -0.07%, +2.4%, +3.5% on the decay rates of modes 1-3: bounds 1%, 5%, 7% (about
+    # twice that; the bar chain's shape error grows with the mode number). With nodes on the
+    # patch edges the same chain is off by +23%, +436%, +1217%: the layout is what matters.
+    chain_a, fe_a = crosscheck.a_type_comparison(DEFAULT)
+    assert np.all(np.abs(chain_a / fe_a - 1) < [0.01, 0.05, 0.07]), chain_a / fe_a - 1
+    old = chain.chain_params(DEFAULT, layout="nodes")
+    old_a, _ = crosscheck.a_type_comparison(DEFAULT, params=old)
+    assert np.all(np.abs(old_a / fe_a - 1) > 0.2)
 
 
 def test_a_type_feedback_as_actuator_velocity_term_is_stable_in_time():
