@@ -1,0 +1,467 @@
+"""Issue 6 study: how much of the ideal result survives the experiment's sensing and actuation.
+
+Writes ``docs/experiment.md`` and its figures under ``docs/figures/experiment/``; every number in
+that page comes from this script. Run: ``.venv/bin/python scripts/experiment_study.py``
+(about three minutes; ``--quick`` shortens the runs to check the script itself).
+
+1. Ideal vs realistic for each controller (MuJoCo chain, the experiment's 22 s, 30 degree slew):
+   ``simulate(cfg, c)`` on :func:`flexsim.sensing.loop.experiment_config` vs
+   ``simulate(cfg, c, scenario="experiment")``.
+2. The +15 % gain case of Figs. 5.6 and 5.7 (A-type and composite, all gains x 1.15).
+3. Tip reconstruction error against truth, set against ShapeTape's stated 3 %: from the
+   experiment runs' sensed series, split into the 7-zone discretisation (true zone curvatures
+   rebuilt) and everything else.
+4. What the 30 Hz filter and the delay cost in damping, and which gains stay stable once the loop
+   is sampled: the linear analysis of :mod:`flexsim.sensing.discrete` (FE link, hub locked).
+5. The hub PD sampled at 100 Hz (why the experiment scenario keeps its velocity term continuous).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import matplotlib  # noqa: E402
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import scipy.linalg  # noqa: E402
+from tqdm import tqdm  # noqa: E402
+
+from flexsim import config, eigen, fe, simulate  # noqa: E402
+from flexsim.sensing.discrete import closed_loop  # noqa: E402
+from flexsim.sensing.loop import experiment_config  # noqa: E402
+from flexsim.sensing.shapetape import rebuild  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+DOC = ROOT / "docs" / "experiment.md"
+FIG = ROOT / "docs" / "figures" / "experiment"
+CONTROLLERS = ("hub", "L", "A", "composite")
+COLORS = {"hub": "k", "L": "tab:orange", "A": "tab:blue", "composite": "tab:green"}
+GAIN_SCALES = (0.0, 0.01, 0.03, 0.1, 0.3, 1.0, 1.15)
+DAMPING = (0.0, 0.005, 0.01, 0.02, 0.05)
+N_MODES = 10
+
+
+def scaled(cfg, g: float):
+    return cfg.with_patches([replace(p, k_L=g * p.k_L, k_A=g * p.k_A) for p in cfg.patches])
+
+
+def gains(cfg, controller: str):
+    k_L = np.array([p.k_L for p in cfg.patches]) * (controller in ("L", "composite"))
+    k_A = np.array([p.k_A for p in cfg.patches]) * (controller in ("A", "composite"))
+    return k_L, k_A
+
+
+def mm(x) -> str:
+    return f"{1e3 * x:.2f}" if x is not None and np.isfinite(x) else "-"
+
+
+# --- 1, 2: MuJoCo runs ------------------------------------------------------------------------
+
+
+def runs(cfg, bar):
+    out = {}
+    cases = [(c, 1.0) for c in CONTROLLERS] + [("A", 1.15), ("composite", 1.15)]
+    for c, g in cases:
+        cg = scaled(cfg, g)
+        for scen in ("ideal", "experiment"):
+            base = experiment_config(cg) if scen == "ideal" else cg
+            res = simulate.simulate(base, c, scenario=scen)
+            res.case = c if g == 1.0 else f"{c} x{g:g}"
+            out[(c, g, scen)] = res
+            bar.update(1)
+    return out
+
+
+def row(res) -> str:
+    m = res.metrics
+    return (f"| {mm(m.tip_peak_m)} | {mm(m.tip_peak_after_slew_m)} | {mm(m.tip_rms_after_slew_m)} "
+            f"| {max(m.max_voltage_v, default=0):.0f} | {100 * max(m.saturated_fraction, default=0):.0f} "
+            f"| {'yes' if res.stable else 'NO'} |")
+
+
+def fig_ideal_vs_real(res, cases, path, title):
+    fig, axes = plt.subplots(len(cases), 1, figsize=(9, 2.3 * len(cases)), sharex=True,
+                             squeeze=False)
+    for ax, (c, g) in zip(axes[:, 0], cases):
+        a, b = res[(c, g, "ideal")], res[(c, g, "experiment")]
+        ax.plot(a.t_s, 1e3 * a.tip_deflection_m, color=COLORS[c], lw=1.0, label="ideal")
+        ax.plot(b.t_s, 1e3 * b.tip_deflection_m, color="tab:red", lw=0.8, alpha=0.8,
+                label="experiment chain" + ("" if b.stable else " (NOT STABLE)"))
+        ax.axvline(a.metrics.slew_end_s, color="0.6", lw=0.8)
+        ax.set_ylabel("tip (mm)")
+        ax.set_title(f"{a.case}", fontsize=9)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, loc="upper right")
+    axes[-1, 0].set_xlabel("t (s)")
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+# --- 3: reconstruction error --------------------------------------------------------------------
+
+
+def reconstruction(cfg, res):
+    """Tip error of the rebuilt shape at the sample instants: (total, zones-only) RMS and max, m."""
+    s = res.sensed
+    idx = np.clip(np.searchsorted(res.t_s, s["t_s"] - 1e-12), 0, len(res.t_s) - 1)
+    truth = res.tip_deflection_m[idx]
+    edges = cfg.beam.length_m * np.arange(cfg.sensing.zones + 1) / cfg.sensing.zones
+    zones_only = rebuild(edges, s["true_curvature_per_m"], [cfg.beam.length_m]).w_m[:, 0]
+    e_tot, e_zone = s["tip_w_m"] - truth, zones_only - truth
+    return {"total_rms": float(np.sqrt(np.mean(e_tot**2))), "total_max": float(np.abs(e_tot).max()),
+            "zones_rms": float(np.sqrt(np.mean(e_zone**2))),
+            "zones_max": float(np.abs(e_zone).max()), "peak": float(np.abs(truth).max()),
+            "t": s["t_s"], "truth": truth, "sensed": s["tip_w_m"], "zones": zones_only}
+
+
+# --- 4: sampled-loop analysis -------------------------------------------------------------------
+
+
+def continuous_decay(cfg, k_L, k_A, n):
+    model = fe.assemble(cfg)
+    omega, phi = eigen.natural_frequencies(model.M, model.K, n)
+    c = phi.T @ model.feedback_damping(k_L, k_A) @ phi
+    return -eigen.damped_modes(np.eye(n), c, np.diag(omega**2), n).a, omega
+
+
+def chains(cfg):
+    """The loop built up piece by piece: (label, closed_loop keyword arguments)."""
+    return [
+        ("100 Hz, exact patch signals, 2-tap difference", dict(sensing="exact", delay_s=0.0,
+                                                                 filter_order=0, taps=2)),
+        ("+ ShapeTape 7 zones", dict(sensing="tape", delay_s=0.0, filter_order=0, taps=2)),
+        (f"+ {cfg.sensing.differentiator_taps}-tap LS differentiator",
+         dict(sensing="tape", delay_s=0.0, filter_order=0)),
+        (f"+ {cfg.sensing.filter_cutoff_hz:g} Hz Butterworth (order {cfg.sensing.filter_order})",
+         dict(sensing="tape", delay_s=0.0)),
+        (f"+ {1e3 * cfg.sensing.delay_s:g} ms delay (the default chain)", dict(sensing="tape")),
+    ]
+
+
+def analyse(cfg, k_L, k_A, kw, zeta=0.0):
+    kw = dict(kw)
+    taps = kw.pop("taps", None)
+    c = cfg if taps is None else replace(cfg, sensing=replace(cfg.sensing, differentiator_taps=taps))
+    return closed_loop(c, k_L, k_A, n_modes=N_MODES, modal_damping=zeta, **kw)
+
+
+def max_stable_scale(cfg, controller, zeta, kw=None, hi=1.15):
+    """Largest gain scale g in (0, hi] with a stable sampled loop (bisection on a grid of 40
+    log-spaced scales from 1e-3; 0 if none)."""
+    k_L, k_A = gains(cfg, controller)
+    best = 0.0
+    for g in np.geomspace(1e-3, hi, 40):
+        if analyse(cfg, g * k_L, g * k_A, kw or {}, zeta).stable:
+            best = g
+        else:
+            break
+    return best
+
+
+def hub_sampled(cfg):
+    """Spectral radius of the hub PD sampled at the loop rate (ZOH, exact discretisation) on a
+    rigid inertia J: the hub alone (high-frequency limit) and hub plus rigid link."""
+    T = 1.0 / cfg.sensing.sample_rate_hz
+    kp, kv = cfg.hub.kp_nm_per_rad, cfg.hub.kv_nms_per_rad
+    model = fe.assemble(cfg)
+    out = {}
+    for name, J in (("hub alone", cfg.hub.inertia_kg_m2),
+                    ("hub + rigid link", cfg.hub.inertia_kg_m2 + model.D)):
+        F = np.array([[0.0, 1.0], [0.0, 0.0]])
+        G = np.array([[0.0], [1.0 / J]])
+        big = scipy.linalg.expm(np.block([[F, G], [np.zeros((1, 3))]]) * T)
+        Ad, Bd = big[:2, :2], big[:2, 2:]
+        Acl = Ad - Bd @ np.array([[kp, kv]])
+        out[name] = (J, float(np.max(np.abs(np.linalg.eigvals(Acl)))))
+    return out, kv * T / 2
+
+
+# --- the page ------------------------------------------------------------------------------------
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="short runs (checks the script only)")
+    args = ap.parse_args(argv)
+    cfg = config.load(None, ["sim.duration_s=16.0", "actuation.slew_time_s=6.0"]
+                      if args.quick else [])
+    FIG.mkdir(parents=True, exist_ok=True)
+    with tqdm(total=12, desc="MuJoCo runs", file=sys.stderr) as bar:
+        res = runs(cfg, bar)
+    exp_cfg = experiment_config(cfg)
+    fig_ideal_vs_real(res, [(c, 1.0) for c in CONTROLLERS], FIG / "ideal_vs_experiment.png",
+                      "Tip deflection, ideal continuous feedback vs the experiment chain")
+    fig_ideal_vs_real(res, [("A", 1.0), ("A", 1.15), ("composite", 1.0), ("composite", 1.15)],
+                      FIG / "gains_plus_15.png", "Thesis gains and +15 % (Figs. 5.6, 5.7)")
+
+    recon = {c: reconstruction(exp_cfg, res[(c, 1.0, "experiment")]) for c in CONTROLLERS}
+    fig, ax = plt.subplots(figsize=(9, 3.2))
+    r = recon["hub"]
+    ax.plot(r["t"], 1e3 * r["truth"], "k", lw=1.0, label="true tip")
+    ax.plot(r["t"], 1e3 * r["zones"], "tab:blue", lw=0.8, label="rebuilt from true zone curvatures")
+    ax.plot(r["t"], 1e3 * r["sensed"], "tab:red", lw=0.6, alpha=0.8, label="ShapeTape (sensed)")
+    ax.set_xlabel("t (s)"), ax.set_ylabel("tip (mm)"), ax.grid(alpha=0.3), ax.legend(fontsize=8)
+    ax.set_title("Hub PD only, experiment chain: tip rebuilt by (B.3)-(B.5) vs truth", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(FIG / "tip_reconstruction.png", dpi=110)
+    plt.close(fig)
+
+    # Linear analysis.
+    k_L, k_A = gains(cfg, "composite")
+    cont, omega = continuous_decay(cfg, k_L, k_A, N_MODES)
+    chain_rows = []
+    for label, kw in tqdm(chains(cfg), desc="sampled-loop analysis", file=sys.stderr):
+        m = analyse(cfg, k_L, k_A, kw)
+        low = analyse(cfg, 0.1 * k_L, 0.1 * k_A, kw)
+        chain_rows.append((label, m, low))
+    cont_low, _ = continuous_decay(cfg, 0.1 * k_L, 0.1 * k_A, N_MODES)
+    scale_rows = {}
+    for c in tqdm(("L", "A", "composite"), desc="gain sweep", file=sys.stderr):
+        kl, ka = gains(cfg, c)
+        scale_rows[c] = [analyse(cfg, g * kl, g * ka, {}).spectral_radius for g in GAIN_SCALES[1:]]
+    stable_rows = {c: [max_stable_scale(cfg, c, z) for z in DAMPING]
+                   for c in tqdm(("L", "A", "composite"), desc="stability limits", file=sys.stderr)}
+    hub, hub_limit = hub_sampled(cfg)
+
+    fig, ax = plt.subplots(figsize=(7, 3.4))
+    for c in ("L", "A", "composite"):
+        ax.semilogx(GAIN_SCALES[1:], scale_rows[c], "o-", color=COLORS[c], label=c)
+    ax.axhline(1.0, color="0.5", lw=0.8)
+    ax.set_xlabel("gain scale (1 = Table 4.2)"), ax.set_ylabel("spectral radius per sample")
+    ax.set_title("Sampled loop, default chain, undamped FE link (hub locked)", fontsize=9)
+    ax.grid(alpha=0.3, which="both"), ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(FIG / "stability_vs_gain.png", dpi=110)
+    plt.close(fig)
+
+    write_page(cfg, exp_cfg, res, recon, cont, cont_low, omega, chain_rows, scale_rows,
+               stable_rows, hub, hub_limit, args.quick)
+    print(f"wrote {DOC.relative_to(ROOT)} and {len(list(FIG.glob('*.png')))} figures")
+    return 0
+
+
+def findings(cfg, res, recon, cont, chain_rows, stable_rows, hub):
+    """The page's conclusions, each built from the numbers it states."""
+    out = []
+    verdict = {c: res[(c, 1.0, "experiment")].stable for c in CONTROLLERS}
+    ideal_ok = {c: res[(c, 1.0, "ideal")].stable for c in CONTROLLERS}
+    rms = {k: r.metrics.tip_rms_after_slew_m for k, r in res.items()}
+    out.append("Ideal loop, RMS tip after the slew: " + ", ".join(
+        f"{c} {mm(rms[(c, 1.0, 'ideal')])} mm" + ("" if ideal_ok[c] else " (NOT stable)")
+        for c in CONTROLLERS) + ". Experiment chain: " + ", ".join(
+        f"{c} " + (f"{mm(rms[(c, 1.0, 'experiment')])} mm" if verdict[c] else "NOT stable")
+        for c in CONTROLLERS) + ".")
+    bad = [c for c in ("L", "A", "composite") if not verdict[c]]
+    if bad:
+        out.append(f"With the Table 4.2 gains the sampled loop is unstable for {', '.join(bad)}: "
+                   "the voltages end in a +-200 V limit cycle. The size of that cycle in the "
+                   "MuJoCo runs (tip peaks in the tables) means nothing physical: the modelled "
+                   "link has no structural damping, so only its geometric nonlinearity bounds a "
+                   "resonance driven by a saturated voltage.")
+    default = chain_rows[-1][1]
+    k = int(np.argmin(default.decay_1_s))
+    out.append(f"Why (section 4): the continuous composite law damps mode 3 at "
+               f"{cont[2]:.2f} 1/s and mode 4 at {cont[3]:.2f} 1/s; through the default chain "
+               f"mode 3 keeps {default.decay_1_s[2]:.3f} 1/s and mode {k + 1} grows at "
+               f"{-default.decay_1_s[k]:.2f} 1/s (spectral radius {default.spectral_radius:.3f}). "
+               "The differentiator's lag, the filter and the delay together pass 90 degrees of "
+               "phase near mode 4, where the velocity feedback turns into excitation; without "
+               "them (2-tap difference) it is the modes above the Nyquist rate that the hold "
+               "destabilises instead.")
+    z = DAMPING.index(0.01)
+    out.append("Stable gains (section 5): on the undamped link none (every positive gain "
+               "destabilises a mode); with 1 % modal damping in every mode, A-type and composite "
+               f"gains up to {stable_rows['A'][z]:.3g} and {stable_rows['composite'][z]:.3g} "
+               f"times Table 4.2, L-type up to {stable_rows['L'][z]:.3g} times (the largest "
+               "scale tried).")
+    a1, a2 = (res[("A", g, "ideal")].metrics.tip_rms_after_slew_m for g in (1.0, 1.15))
+    c1, c2 = (res[("composite", g, "ideal")].metrics.tip_rms_after_slew_m for g in (1.0, 1.15))
+    out.append(f"+15 % gains (Figs. 5.6, 5.7): ideal RMS after the slew A {mm(a1)} -> {mm(a2)} mm, "
+               f"composite {mm(c1)} -> {mm(c2)} mm (a change of "
+               f"{100 * (a2 / a1 - 1):+.0f} % and {100 * (c2 / c1 - 1):+.0f} %); "
+               "through the experiment chain "
+               + ("both stay unstable" if not (res[("A", 1.15, "experiment")].stable or
+                                              res[("composite", 1.15, "experiment")].stable)
+                  else "see section 2") + ".")
+    r = recon["hub"]
+    out.append(f"Tip reconstruction (section 3), hub PD only (a stable loop): error max "
+               f"{mm(r['total_max'])} mm = {100 * r['total_max'] / cfg.beam.length_m:.2f} % of "
+               f"the length, against ShapeTape's stated 3 %; the {cfg.sensing.zones} zones alone "
+               f"account for {mm(r['zones_max'])} mm, the assumed bias and noise for the rest. "
+               "In the limit-cycle runs the error grows with the deflection and with the "
+               "frame's 10 ms age.")
+    (_, (_, rho_hub)), = list(hub.items())[:1]
+    out.append(f"The hub PD itself sampled at {cfg.sensing.sample_rate_hz:g} Hz would be unstable "
+               f"(spectral radius {rho_hub:.1f} on the hub inertia; section 6), so the experiment "
+               "scenario keeps its velocity term continuous.")
+    i = res[("composite", 1.0, "ideal")].metrics.tip_peak_m
+    out.append(f"The thesis's hub-only experiment vibrated up to 20 cm peak to peak; the modelled "
+               f"22 s quintic slew under the stiff PD gives a tip peak of "
+               f"{mm(res[('hub', 1.0, 'ideal')].metrics.tip_peak_m)} mm (composite {mm(i)} mm): "
+               "the model does not reproduce the experiment's amplitude. The thesis's profile "
+               "(Fig. 4.1) is not in the text, and a weaker, torque-limited servo than the PD of "
+               "section 4.2 (the thesis blames the motor) would let the link swing more.")
+    return out
+
+
+def write_page(cfg, exp_cfg, res, recon, cont, cont_low, omega, chain_rows, scale_rows,
+               stable_rows, hub, hub_limit, quick):
+    s, a = cfg.sensing, cfg.actuation
+    L = []
+    w = L.append
+    w("# The experiment's sensing and actuation chain (issue 6)")
+    w("")
+    w("Generated by `.venv/bin/python scripts/experiment_study.py`" + (" --quick (short runs: "
+      "NOT the published numbers)" if quick else "") + "; every number below comes from it.")
+    w("")
+    w("`flexsim simulate --scenario experiment` runs the MuJoCo chain through the chain of "
+      "section 5.2: ShapeTape zones (`[sensing]`), the least-squares FIR differentiator, the "
+      "Butterworth low-pass, the serial-link delay, a zero-order hold at the loop rate, the "
+      "+-200 V amplifier with a first-order bandwidth and the hub motor's torque limit and "
+      "encoder (`[actuation]`). Its slew is 30 deg in "
+      f"{a.slew_time_s:g} s (`actuation.slew_time_s`), and the run lasts "
+      f"{exp_cfg.sim.duration_s:g} s. The code is in `flexsim/sensing/` and `flexsim/actuation.py`.")
+    w("")
+    w("## Findings")
+    w("")
+    for line in findings(cfg, res, recon, cont, chain_rows, stable_rows, hub):
+        w(f"- {line}")
+    w("")
+    w("## Settings (defaults) and what is assumed")
+    w("")
+    w(f"- {s.zones} equal ShapeTape zones, each reading its mean bend curvature; noise std "
+      f"{s.curvature_noise_per_m:g} 1/m, a constant bias per zone of std {s.curvature_bias_per_m:g} 1/m, "
+      f"resolution {s.curvature_quantum_per_m:g} 1/m (ASSUMED: the thesis gives no figures).")
+    w(f"- Loop rate {s.sample_rate_hz:g} Hz; LS FIR differentiator, {s.differentiator_taps} taps, "
+      f"order {s.differentiator_order} (taps and order ASSUMED); Butterworth {s.filter_cutoff_hz:g} Hz "
+      f"order {s.filter_order} (order ASSUMED); delay {1e3 * s.delay_s:g} ms (ASSUMED: one frame).")
+    w(f"- Amplifier +-{cfg.pzt.max_voltage_v:g} V, bandwidth {a.amplifier_bandwidth_hz:g} Hz (ASSUMED). "
+      f"Hub motor: k_t = {a.motor_torque_constant_nm_per_a:g} N m/A, gear {a.gear_ratio:g}:1 and "
+      f"{a.motor_current_limit_a:g} A (both ASSUMED) give a hub torque limit of "
+      f"{a.gear_ratio * a.motor_torque_constant_nm_per_a * a.motor_current_limit_a:.2f} N m; "
+      f"encoder {a.encoder_resolution_deg:g} deg.")
+    w("- The chain's bending is concentrated in hinges; a zone reads the hinge angles inside it, "
+      "each spread over the beam stretch it stands for in proportion to its bending compliance.")
+    w("")
+    w("## 1. Ideal vs realistic, each controller")
+    w("")
+    w("Ideal: the implicit continuous feedback of the true signals (`scenario = ideal`) on the same "
+      f"{a.slew_time_s:g} s slew. Realistic: `--scenario experiment`. Tip in mm (hub frame); "
+      "after = from the end of the slew; V = max |V| over the patches; sat = largest fraction "
+      "of time a patch sits at the limit; stable as `flexsim simulate` reports it (a voltage "
+      "still saturated over the last 10 % of the run is a limit cycle, not stable).")
+    w("")
+    w("| case | loop | tip peak | peak after | RMS after | V | sat % | stable |")
+    w("|---|---|---|---|---|---|---|---|")
+    for c in CONTROLLERS:
+        for scen in ("ideal", "experiment"):
+            w(f"| {c} | {scen} " + row(res[(c, 1.0, scen)]))
+    w("")
+    w("![ideal vs experiment](figures/experiment/ideal_vs_experiment.png)")
+    w("")
+    w("## 2. Gains +15 % (Figs. 5.6, 5.7)")
+    w("")
+    w("| case | loop | tip peak | peak after | RMS after | V | sat % | stable |")
+    w("|---|---|---|---|---|---|---|---|")
+    for c in ("A", "composite"):
+        for g in (1.0, 1.15):
+            for scen in ("ideal", "experiment"):
+                w(f"| {c} x{g:g} | {scen} " + row(res[(c, g, scen)]))
+    w("")
+    w("![gains +15%](figures/experiment/gains_plus_15.png)")
+    w("")
+    w("## 3. Tip reconstruction error vs truth (ShapeTape's stated 3 %)")
+    w("")
+    w(f"At the sample instants of each experiment run: the tip rebuilt from the frame the loop "
+      f"used (noise, bias, quantisation, {1e3 * s.delay_s:g} ms old) and from the true zone "
+      f"curvatures of the same instant ({s.zones} zones only), against the chain's true tip. "
+      f"3 % of the {cfg.beam.length_m:g} m link is {30 * cfg.beam.length_m:g} mm.")
+    w("")
+    w("| case | true tip peak (mm) | error RMS (mm) | error max (mm) | max / length | zones only: RMS | zones only: max |")
+    w("|---|---|---|---|---|---|---|")
+    for c in CONTROLLERS:
+        r = recon[c]
+        w(f"| {c} | {mm(r['peak'])} | {mm(r['total_rms'])} | {mm(r['total_max'])} | "
+          f"{100 * r['total_max'] / cfg.beam.length_m:.2f} % | {mm(r['zones_rms'])} | {mm(r['zones_max'])} |")
+    w("")
+    w("![reconstruction](figures/experiment/tip_reconstruction.png)")
+    w("")
+    w("## 4. What sampling, the filter and the delay cost in damping")
+    w("")
+    w(f"Linear analysis (`flexsim.sensing.discrete.closed_loop`): the FE link (hub locked, as in "
+      f"Chapter 3; {N_MODES} clamped modes, no structural damping), the composite law, the loop "
+      "of `flexsim.sensing.loop` linearised (no noise, no saturation), the plant discretised "
+      "exactly over the sample period. Decay rate -Re(s) of modes 1-5 in 1/s (negative: the mode "
+      "grows), and the spectral radius of the whole loop per sample (stable iff < 1).")
+    w("")
+    w("| loop | gains | mode 1 | mode 2 | mode 3 | mode 4 | mode 5 | least damped mode | spectral radius |")
+    w("|---|---|---|---|---|---|---|---|---|")
+    for g, d in (("x1", cont), ("x0.1", cont_low)):
+        k = int(np.argmin(d))
+        w(f"| continuous (ideal) | {g} | " + " | ".join(f"{v:.3f}" for v in d[:5])
+          + f" | {k + 1}: {d[k]:.3f} | - |")
+    for label, m, low in chain_rows:
+        for g, x in (("x1", m), ("x0.1", low)):
+            k = int(np.argmin(x.decay_1_s))
+            w(f"| {label} | {g} | " + " | ".join(f"{v:.3f}" for v in x.decay_1_s[:5])
+              + f" | {k + 1}: {x.decay_1_s[k]:.3f} | {x.spectral_radius:.4f} |")
+    w("")
+    w("Modes are matched to eigenvalues by the energy of their eigenvectors; a decay far above "
+      "the others (hundreds of 1/s) is an eigenvalue near z = 0 matched to a mode the loop has "
+      "mixed with the filter or delay states, and the spectral radius is the safe summary.")
+    w("")
+    w("Mode frequencies (clamped, rad/s): " + ", ".join(f"{v:.1f}" for v in omega[:5]) + "; the "
+      f"loop's Nyquist frequency is {math.pi * s.sample_rate_hz:.0f} rad/s.")
+    w("")
+    w("## 5. Which gains stay stable once the loop is sampled")
+    w("")
+    w("Spectral radius of the default sampled loop against a common scale on all gains of "
+      "Table 4.2 (FE link, hub locked, undamped):")
+    w("")
+    w("| law | " + " | ".join(f"x{g:g}" for g in GAIN_SCALES[1:]) + " |")
+    w("|---|" + "---|" * (len(GAIN_SCALES) - 1))
+    for c, vals in scale_rows.items():
+        w(f"| {c} | " + " | ".join(f"{v:.4f}" for v in vals) + " |")
+    w("")
+    w("Largest stable gain scale (grid of 40 log-spaced scales from 1e-3 to 1.15; 0: none) when "
+      "the link is given a modal damping ratio zeta in every mode (the model has none; real "
+      "steel rulers in fixtures have some):")
+    w("")
+    w("| law | " + " | ".join(f"zeta = {z:g}" for z in DAMPING) + " |")
+    w("|---|" + "---|" * len(DAMPING))
+    for c, vals in stable_rows.items():
+        w(f"| {c} | " + " | ".join(f"{v:.3g}" for v in vals) + " |")
+    w("")
+    w("![stability vs gain](figures/experiment/stability_vs_gain.png)")
+    w("")
+    w("## 6. The hub PD at the loop rate")
+    w("")
+    w(f"Sampled at {s.sample_rate_hz:g} Hz with a zero-order hold, the PD (2.39) with k_p = "
+      f"{cfg.hub.kp_nm_per_rad:.2f} N m/rad, k_v = {cfg.hub.kv_nms_per_rad:.2f} N m s/rad on a "
+      f"rigid inertia J is stable only if J > k_v T / 2 = {hub_limit:.3f} kg m^2 (roughly):")
+    w("")
+    w("| inertia | J (kg m^2) | spectral radius |")
+    w("|---|---|---|")
+    for name, (J, rho) in hub.items():
+        w(f"| {name} | {J:.4g} | {rho:.3f} |")
+    w("")
+    w("So the experiment scenario keeps the hub PD's velocity term continuous (the chain's "
+      "implicit `position` actuator, as an analog velocity loop would be) and samples only the "
+      "encoder's position error at the loop rate; its torque is limited to the motor's.")
+    w("")
+    DOC.write_text("\n".join(L) + "\n")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
