@@ -10,12 +10,19 @@ Per step (``sim.timestep_s``, the chain's integrator, ``implicitfast`` by defaul
   ``armature * (theta_d'' - qacc_hub)``.
 - PZT i: the A-type part is an actuator velocity term (``actuator_biasprm[i, 2] = -k_A,i / c``,
   so actuator force ``V_i = ctrl_i - k_A,i a_i``), treated implicitly by the integrator; MuJoCo
-  drops that derivative when the force is clamped, so the saturated voltage is what acts. The
-  L part goes through ``ctrl_i = -k_L,i l_i``, with ``ctrllimited`` switched off so that only the
-  SUM is clipped (forcerange +-max_voltage_v), as in :class:`controllers.PztFeedback`.
-- The L signal used by the loop is the hub-frame relative transverse velocity of the patch ends
-  with the lever arms of the undeformed chain (:func:`l_matrix`); the relative error is of the
-  order of the squared segment rotation, below 1e-3 for these deflections.
+  drops that derivative when the force is clamped (checked: ``qDeriv`` is 0 then), so the
+  saturated voltage is what acts.
+- The L-type part is non-collocated (sensed along ``l``, applied along the tendon), so it cannot
+  be an actuator velocity term; fed explicitly it chatters at h = 5e-4 s. It is applied by
+  backward Euler on top of each step: MuJoCo's step is affine in the PZT controls while no force
+  saturates, ``v+ = v_free + G V_L`` with ``G`` (nv, p) measured once at rest
+  (:func:`_ctrl_sensitivity`), so ``V_L = -K_L l(v+)`` solves to ``V_L = -S v_free`` with
+  ``S = (I + K_L L G)^-1 K_L L``; then ``qvel += G V_L`` and ``qpos += h G V_L``. The sum
+  ``V_A + V_L`` is clipped to +-max_voltage_v, as :class:`controllers.PztFeedback` does, and the
+  logged voltage is that sum.
+- The L signal is the hub-frame relative transverse velocity of the patch ends with the lever
+  arms of the undeformed chain (:func:`l_matrix`); its relative error is of the order of the
+  squared hinge angles (1e-8 here), checked against the chain's sensors in the tests.
 
 Logged per step: qpos, qvel, actuator forces (the voltages actually applied, V) and MuJoCo's
 energies (``mjENBL_ENERGY``: kinetic, and spring potential = strain energy); shapes and the tip
@@ -96,17 +103,12 @@ def prepare(cfg, law):
     data = mujoco.MjData(model)
     lmat = l_matrix(info.params.nodes_m, cfg.patch_intervals(), len(sig.hinge_qvel))
     gain = _ctrl_sensitivity(model, sig.pzt_actuator_ids)
-    k_L = np.asarray(law.k_L, float)
-    # Backward-Euler L part: V_L = -K_L L (v_free + G V_L)  =>  V_L = -S v_free[hinges].
-    p = len(k_L)
-    s_mat = np.linalg.solve(np.eye(p) + k_L[:, None] * (lmat @ gain[sig.hinge_qvel]),
-                            k_L[:, None] * lmat) if p else np.zeros((0, len(sig.hinge_qvel)))
     tendons = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_TENDON, f"pzt{i + 1}")
                for i in range(len(cfg.patches))]
     return model, data, sig, {"info": info, "lmat": lmat, "c": c, "hub_dof": hub_dof,
                               "hub_qpos": model.jnt_qposadr[hub_joint], "armature": armature,
                               "tendon_w": _tendon_matrix(model, tendons), "gain": gain,
-                              "s_mat": s_mat, "dof_q": _dof_qpos(model)}
+                              "dof_q": _dof_qpos(model)}
 
 
 def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
@@ -138,8 +140,7 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
     prescribed = cfg.maneuver.mode == "prescribed"
     k_L = np.asarray(law.k_L, float)
     use_l = bool(np.any(k_L != 0.0))
-    gain, s_mat, vmax = ex["gain"], ex["s_mat"], law.v_max
-    dof_q = ex["dof_q"]
+    l_part = LPart(model, sig, ex, law)
     t_all = np.arange(n_steps + 1) * h
     th_d, th_d1, th_d2 = profile.angle(t_all), profile.rate(t_all), profile.accel(t_all)
 
@@ -166,13 +167,7 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
         mujoco.mj_step(model, data)
         force[n] = data.actuator_force
         if use_l:
-            # L part by backward Euler on top of MuJoCo's step (see the module docstring).
-            v_a = force[n, pz]
-            v_l = np.clip(v_a - s_mat @ data.qvel[hv], -vmax, vmax) - v_a
-            dv = gain @ v_l
-            data.qvel += dv
-            data.qpos[dof_q] += h * dv
-            force[n, pz] += v_l
+            force[n, pz] += l_part(data, force[n, pz])
         energy[n] = data.energy
         qacc_hub[n] = data.qacc[hub_dof]
         if n % 200 == 199 or n == n_steps:
@@ -251,15 +246,44 @@ def _tendon_matrix(model, tendon_ids) -> np.ndarray:
     return w
 
 
-def step_once(model, data, sig, ex, law, profile) -> None:
-    """One step of the loop of :func:`run` (pd mode), for interactive use (``flexsim view``)."""
+class LPart:
+    """The backward-Euler L-type correction applied after each ``mj_step`` (module docstring).
+
+    ``l_part(data, v_a)`` takes the A-part voltages MuJoCo just applied (p,), corrects
+    ``data.qvel`` and ``data.qpos`` and returns the L-part voltages V_L (p,) with the sum
+    ``v_a + V_L`` clipped to +-v_max."""
+
+    def __init__(self, model, sig, ex, law):
+        k_L = np.asarray(law.k_L, float)
+        p = len(k_L)
+        hv = sig.hinge_qvel
+        s_mat = np.linalg.solve(np.eye(p) + k_L[:, None] * (ex["lmat"] @ ex["gain"][hv]),
+                                k_L[:, None] * ex["lmat"]) if p else np.zeros((0, len(hv)))
+        self.s_full = np.zeros((p, model.nv))
+        self.s_full[:, hv] = s_mat
+        self.gain = ex["gain"]
+        self.h_gain = model.opt.timestep * ex["gain"]
+        self.dof_q = ex["dof_q"]
+        self.qpos_is_dof = model.nq == model.nv and np.array_equal(self.dof_q, np.arange(model.nv))
+        self.v_max = float(law.v_max)
+
+    def __call__(self, data, v_a: np.ndarray) -> np.ndarray:
+        v_l = -(self.s_full @ data.qvel)
+        total = v_a + v_l
+        if np.abs(total).max() > self.v_max:
+            v_l = np.clip(total, -self.v_max, self.v_max) - v_a
+        data.qvel += self.gain @ v_l
+        if self.qpos_is_dof:
+            data.qpos += self.h_gain @ v_l
+        else:
+            data.qpos[self.dof_q] += self.h_gain @ v_l
+        return v_l
+
+
+def step_once(model, data, sig, ex, law, profile, l_part: LPart | None = None) -> None:
+    """One step of the loop of :func:`run` (pd mode), for interactive use (``flexsim view``).
+    ``l_part``: an :class:`LPart` for ``law`` (built here if None and the law has k_L)."""
     data.ctrl[sig.hub_actuator_id] = float(profile.angle(data.time))
     mujoco.mj_step(model, data)
-    k_L = np.asarray(law.k_L, float)
-    if np.any(k_L != 0.0):
-        pz, hv = sig.pzt_actuator_ids, sig.hinge_qvel
-        v_a = data.actuator_force[pz]
-        v_l = np.clip(v_a - ex["s_mat"] @ data.qvel[hv], -law.v_max, law.v_max) - v_a
-        dv = ex["gain"] @ v_l
-        data.qvel += dv
-        data.qpos[ex["dof_q"]] += model.opt.timestep * dv
+    if np.any(np.asarray(law.k_L) != 0.0):
+        (l_part or LPart(model, sig, ex, law))(data, data.actuator_force[sig.pzt_actuator_ids])

@@ -64,20 +64,15 @@ def bench_mujoco(cfg, repeat):
             data.ctrl[hub] = ref[k]
             mujoco.mj_step(model, data)
 
-    pz, hv, gain, s_mat, dof_q = sig.pzt_actuator_ids, sig.hinge_qvel, ex["gain"], ex["s_mat"], \
-        ex["dof_q"]
-    h, vmax = cfg.sim.timestep_s, law.v_max
+    pz = sig.pzt_actuator_ids
+    l_part = mj_sim.LPart(model, sig, ex, law)
 
     def with_control():  # the loop of mj_sim.run without its logging
         mujoco.mj_resetData(model, data)
         for k in range(n):
             data.ctrl[hub] = ref[k]
             mujoco.mj_step(model, data)
-            v_a = data.actuator_force[pz]
-            v_l = np.clip(v_a - s_mat @ data.qvel[hv], -vmax, vmax) - v_a
-            dv = gain @ v_l
-            data.qvel += dv
-            data.qpos[dof_q] += h * dv
+            l_part(data, data.actuator_force[pz])
 
     phys = best(physics, repeat)
     ctrl = max(0.0, best(with_control, repeat) - phys)

@@ -11,6 +11,7 @@ link. The same ``--set`` overrides apply to both layouts.
 from __future__ import annotations
 
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -30,6 +31,8 @@ def add_arguments(p) -> None:
     p.add_argument("--l-config", metavar="FILE", default=None,
                    help="configuration of the L-type case ('same': the main one; default: "
                         "configs/ltype_tip.toml)")
+    p.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1),
+                   help="runs in parallel processes (default: up to 2)")
     p.add_argument("--json", action="store_true", help="print the table as one JSON object")
 
 
@@ -60,14 +63,10 @@ def run(args) -> int:
     cfg, todo = cases(args)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    from tqdm import tqdm
-
-    results = []
-    for case, controller, c in tqdm(todo, desc="compare", unit="case", file=sys.stderr):
-        for model in models:
-            res = simulate(c, controller, model, progress=True)
-            res.case = case
-            results.append(res)
+    if args.jobs < 1:
+        raise UsageError(f"--jobs {args.jobs}: must be >= 1")
+    jobs = [(case, controller, c, model) for case, controller, c in todo for model in models]
+    results = run_all(jobs, args.jobs)
     table = summarise(results)
     figures = write_figures(results, out)
     from ..rrd import write_rrd
@@ -86,6 +85,36 @@ def run(args) -> int:
         print(f"figures: {', '.join(str(f) for f in figures)}")
         print(f"recording: {rrd_path} (play it with: rerun {rrd_path})")
     return 0
+
+
+def _one(job):
+    case, controller, c, model = job
+    res = simulate(c, controller, model)
+    res.case = case
+    return res
+
+
+def run_all(jobs, n_proc: int) -> list:
+    """Run every (case, controller, config, model) job, in order, on up to n_proc processes."""
+    from tqdm import tqdm
+
+    bar = tqdm(total=len(jobs), desc="compare", unit="run", file=sys.stderr)
+    try:
+        if n_proc == 1:
+            out = []
+            for job in jobs:
+                out.append(_one(job))
+                bar.update()
+            return out
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(n_proc) as pool:
+            futures = [pool.submit(_one, job) for job in jobs]
+            for f in futures:
+                f.add_done_callback(lambda _: bar.update())
+            return [f.result() for f in futures]
+    finally:
+        bar.close()
 
 
 def summarise(results) -> list[dict]:

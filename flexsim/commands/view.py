@@ -63,6 +63,7 @@ def run(args) -> int:
     rec = _live(args) if args.rerun else None
     law = PztFeedback.from_config(cfg, state["controller"])
     model, data, sig, ex = mj_sim.prepare(cfg, law)
+    l_part = mj_sim.LPart(model, sig, ex, law)
     print(f"flexsim view: controller {state['controller']} (F9: next, F10: restart)",
           file=sys.stderr)
     with mujoco.viewer.launch_passive(model, data, key_callback=on_key) as viewer:
@@ -73,7 +74,7 @@ def run(args) -> int:
                 law = PztFeedback.from_config(cfg, state["controller"])
                 for i, aid in enumerate(sig.pzt_actuator_ids):
                     model.actuator_biasprm[aid, 2] = -float(law.k_A[i]) / ex["c"]
-                ex = {**ex, **_l_feedback(model, sig, ex, law)}
+                l_part = mj_sim.LPart(model, sig, ex, law)
                 state["rebuild"] = False
                 print(f"flexsim view: controller {state['controller']}", file=sys.stderr)
             if state["restart"]:
@@ -81,21 +82,13 @@ def run(args) -> int:
                 t0 = time.perf_counter()
                 state["restart"] = False
             while data.time < time.perf_counter() - t0:
-                mj_sim.step_once(model, data, sig, ex, law, profile)
+                mj_sim.step_once(model, data, sig, ex, law, profile, l_part)
             if rec is not None and data.time - last_live >= 1.0 / LIVE_RATE_HZ:
                 _log_live(rec, ex, data, sig)
                 last_live = data.time
             viewer.sync()
             time.sleep(0.002)
     return 0
-
-
-def _l_feedback(model, sig, ex, law):
-    p = len(law.k_L)
-    k_L = np.asarray(law.k_L, float)
-    s_mat = np.linalg.solve(np.eye(p) + k_L[:, None] * (ex["lmat"] @ ex["gain"][sig.hinge_qvel]),
-                            k_L[:, None] * ex["lmat"]) if p else ex["s_mat"]
-    return {"s_mat": s_mat}
 
 
 def _live(args):
