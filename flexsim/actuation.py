@@ -15,6 +15,11 @@ inertia ``N^2 J_m`` reflected to the hub is part of ``hub.inertia_kg_m2`` (see d
 :meth:`HubMotor.reflected_inertia_kg_m2` gives it for a consistency check.
 
 Encoder. The hub angle is read to the resolution ``encoder_resolution_rad`` (0.036 deg).
+
+The experiment scenario (:class:`flexsim.sensing.loop.ExperimentLoop`) uses the amplifier, the
+encoder and :attr:`HubMotor.torque_limit_nm`; it keeps the hub PD's velocity term continuous, so
+:meth:`HubMotor.step` (the current lag of a torque-commanded servo) is not in that loop
+(docs/experiment.md, section 6, says why).
 """
 
 from __future__ import annotations

@@ -353,6 +353,10 @@ def write_page(cfg, exp_cfg, res, recon, cont, cont_low, omega, chain_rows, scal
       f"encoder {a.encoder_resolution_deg:g} deg.")
     w("- The chain's bending is concentrated in hinges; a zone reads the hinge angles inside it, "
       "each spread over the beam stretch it stands for in proportion to its bending compliance.")
+    w("- Not modelled: the DAQ's 16 values per frame as such (a zone gives one bend value; twist "
+      "is zero, App. B), the sensor's 120 Hz frame clock apart from the loop's, the motor's "
+      "electrical lag and viscous drag in the loop (`flexsim.actuation.HubMotor` models them; the "
+      "scenario uses only its torque limit, see section 6), structural damping of the link.")
     w("")
     w("## 1. Ideal vs realistic, each controller")
     w("")

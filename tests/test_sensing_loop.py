@@ -157,3 +157,41 @@ def test_experiment_rrd_holds_sensed_beside_true(tmp_path):
                    "series/curvature_zone7_per_m/mujoco_composite_true",
                    "series/curvature_zone7_per_m/mujoco_composite_sensed"):
         assert entity.encode() in blob, entity
+
+
+def test_linear_analysis_describes_the_loop_the_classes_run():
+    """Two implementations of the same sampled loop: :class:`SensorChain` stepped sample by
+    sample (ShapeTape read and rebuild, delay, differentiator, filter) closing the loop around the
+    FE modal link held over each period, and the eigenvalues of
+    :func:`flexsim.sensing.discrete.closed_loop`. With the default chain and the thesis's
+    composite gains the time-stepped norm grows at the spectral radius: over samples 100-200
+    (after the other eigenvalues' share has died out) the mean growth per sample matches it to
+    1e-2 (the dominant pair's oscillation over 100 samples). The amplitude stays below 1e-6 m,
+    so the rebuild's nonlinearity (relative 1e-12) is far below that."""
+    import scipy.linalg
+
+    from controllers import PztFeedback
+
+    cfg = config.load(None, CLEAN)
+    n = 10
+    model = fe.assemble(cfg)
+    omega, phi = eigen.natural_frequencies(model.M, model.K, n)
+    T = 1.0 / cfg.sensing.sample_rate_hz
+    p = len(cfg.patches)
+    F = np.block([[np.zeros((n, n)), np.eye(n)], [-np.diag(omega**2), np.zeros((n, n))]])
+    G = np.vstack([np.zeros((n, p)), phi.T @ model.patch_force_per_volt.T])
+    big = scipy.linalg.expm(np.block([[F, G], [np.zeros((p, 2 * n + p))]]) * T)
+    Ad, Bd = big[:2 * n, :2 * n], big[:2 * n, 2 * n:]
+    law = PztFeedback.from_config(cfg, "composite")
+    chain = SensorChain(cfg)
+    x = np.concatenate([1e-38 * np.ones(n), np.zeros(n)])
+    norms = []
+    for _ in range(201):
+        slopes = model.deflection(phi @ x[:n], chain.edges_m)[1]
+        v = law.demand(chain.sample(slopes, 0.0, 0.0).signals)
+        x = Ad @ x + Bd @ v
+        norms.append(np.linalg.norm(np.concatenate([omega * x[:n], x[n:]])))
+    assert norms[-1] < 1e-6
+    rate = (norms[200] / norms[100]) ** (1 / 100)
+    rho = closed_loop(cfg, law.k_L, law.k_A, n_modes=n).spectral_radius
+    assert rate == pytest.approx(rho, rel=1e-2)

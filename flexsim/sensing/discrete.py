@@ -15,8 +15,10 @@ linearised rebuild (B.3)-(B.5) at the patch edges) or the exact patch selectors 
 (``sensing="exact"``). The plant is discretised exactly over T (matrix exponential), so the
 closed loop is one linear map ``z_{k+1} = Acl z_k``; it is stable iff its spectral radius < 1.
 The continuous-time damping of each mode is ``-Re log(lambda) / T`` of the eigenvalue whose
-eigenvector lies most in that mode (energy overlap, Hungarian assignment). The amplifier's lag is
-left out (its 500 Hz bandwidth is 50 times the loop's Nyquist rate... see docs/experiment.md).
+eigenvector lies most in that mode (energy overlap, Hungarian assignment). Left out: the
+amplifier's first-order lag (at the default 500 Hz, about 1 degree of phase at mode 4, 10.6 Hz),
+saturation, noise and quantisation. ``modal_damping`` gives every mode the damping ratio zeta
+(``2 zeta omega`` in the modal equations); the FE and MuJoCo models themselves have none.
 """
 
 from __future__ import annotations
