@@ -60,7 +60,9 @@ class ModalPatches:
     unit modal coordinate); ``c`` N m/V; ``Rb``, ``Rl`` (p, p) residual flexibilities
     ``b_i^T K_res b_j`` (rad/(N m)) and ``l_i^T K_res b_j`` (m/(N m)); ``Mu`` (p, p) residual mass
     norm ``c^2 (K_res b_i)^T M (K_res b_j)`` per unit signal; ``omega_cut`` = omega_(m+1) (inf when
-    every mode is retained, then the residual is zero).
+    every mode is retained, then the residual is zero); ``hub`` (m,) the modal hub coupling
+    ``Phi^T A`` (kg m per unit modal coordinate, Eq. 2.29): a hub acceleration theta'' forces the
+    retained modes with ``-hub theta''``.
     """
 
     omega: np.ndarray
@@ -71,6 +73,7 @@ class ModalPatches:
     Rl: np.ndarray
     Mu: np.ndarray
     omega_cut: float
+    hub: np.ndarray | None = None
 
     @property
     def m(self) -> int:
@@ -103,7 +106,7 @@ def modal_patches(model: fe.FEModel, m: int) -> ModalPatches:
         p = Bf.shape[1]
         Rb = Rl = Mu = np.zeros((p, p))
         cut = np.inf
-    return ModalPatches(omega, B, L, model.c_nm_per_v, Rb, Rl, Mu, cut)
+    return ModalPatches(omega, B, L, model.c_nm_per_v, Rb, Rl, Mu, cut, phi.T @ model.A)
 
 
 def state_matrices(mp: ModalPatches, k_L: np.ndarray, k_A: np.ndarray) -> np.ndarray:
@@ -353,24 +356,30 @@ def newton_roots(mp: ModalPatches, r: np.ndarray, eps: np.ndarray, lam: np.ndarr
     K = lam.shape[1]
     w2 = mp.omega**2
     others = ~np.eye(K, mp.m, dtype=bool)                             # (K, m): j != k
-    rk = r[:, :K]
-    lam = lam.astype(complex)
+    diag = np.arange(K)
+    lam = np.array(lam, dtype=complex)
     done = np.zeros(lam.shape, dtype=bool)
-    for _ in range(iters):
-        D = lam[..., None] ** 2 + w2                                  # (N, K, m)
-        Dk = D[:, np.arange(K), np.arange(K)]
-        Dsafe = np.where(others, D, 1.0)
-        rD = np.where(others, r[:, None, :] / Dsafe, 0.0)
-        T = rD.sum(axis=-1)
-        dT = -2.0 * lam * (rD / Dsafe).sum(axis=-1)
-        h = 1.0 + eps[:, None] * lam + lam * T
-        g = Dk * h + lam * rk
-        dg = 2.0 * lam * h + Dk * (eps[:, None] + T + lam * dT) + rk
-        step = g / dg
-        lam = lam - step
-        done = np.abs(step) <= rtol * np.maximum(np.abs(lam), 1.0)
-        if done.all():
-            break
+    active = np.arange(lam.shape[0])                                  # rows still iterating
+    with np.errstate(divide="ignore", invalid="ignore"):   # zero-gain rows: D_k = 0, r = 0
+        for _ in range(iters):
+            x, ra, ea = lam[active], r[active], eps[active, None]
+            D = x[..., None] ** 2 + w2                                # (n, K, m)
+            Dk = D[:, diag, diag]
+            Dsafe = np.where(others, D, 1.0)
+            rD = np.where(others, ra[:, None, :] / Dsafe, 0.0)
+            T = rD.sum(axis=-1)
+            dT = -2.0 * x * (rD / Dsafe).sum(axis=-1)
+            h = 1.0 + ea * x + x * T
+            g = Dk * h + x * ra[:, :K]
+            dg = 2.0 * x * h + Dk * (ea + T + x * dT) + ra[:, :K]
+            step = g / dg
+            x = x - step
+            lam[active] = x
+            ok = np.abs(step) <= rtol * np.maximum(np.abs(x), 1.0)
+            done[active] = ok
+            active = active[~ok.all(axis=1)]
+            if active.size == 0:
+                break
     return lam, done
 
 
