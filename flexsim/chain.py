@@ -13,14 +13,15 @@ Model (names are a contract; others drive this model):
   ``implicitfast``.
 - bodies ``seg1`` .. ``segN`` (N = ``sim.bodies``), joints ``hinge1`` .. ``hingeN`` about z;
   ``hinge1`` is the root (hub to seg1, at x = 0), ``hinge{j}`` sits at node j-1. Node positions
-  ``x_0 = 0 < ... < x_N = L``; every patch edge inside the link is the midpoint of a segment
-  (:func:`segment_nodes`), so each hinge stands wholly inside or wholly outside a patch.
+  ``x_0 = 0 < ... < x_N = L``; every patch edge is a node (``chain.layout = "nodes"``, the
+  default) or the midpoint of a segment (``"midpoints"``: each hinge then stands wholly inside
+  or wholly outside a patch); see :func:`segment_nodes`.
 - tendons and actuators ``pzt1``, ``pzt2``, ... in configuration order. Tendon ``pzt{i}`` is a
-  fixed tendon over the hinges inside the patch span, coefficient ``w_ij`` = +1 for an interior
-  patch (:func:`patch_weights`; a patch at the free end gets the weight that makes its static
-  tip slope and deflection per volt equal the FE ones). The tendon length is the relative
-  rotation of the segments centred on the patch ends: the chain's relative rotation of the
-  patch ends. Actuator
+  fixed tendon over the hinges of the patch span with coefficients ``w_ij``
+  (:func:`patch_weights`): with ``midpoints``, +1 on the hinges inside an interior patch (the
+  tendon length is the relative rotation of the segments centred on its edges); with
+  ``nodes``, 1 on hinges strictly inside and the patch's share of the compliance (about 0.22)
+  on the two edge hinges. Either way the static tip slope and deflection per volt equal FE's. Actuator
   ``pzt{i}``: ``general`` on that tendon, ``gear = c`` (:func:`flexsim.section.moment_constant`,
   Eq. 2.19), ``gainprm[0] = 1``, ``biastype = affine``, ``biasprm = 0 0 0``,
   ``ctrlrange = forcerange = +-pzt.max_voltage_v``. Control and actuator force are the patch
@@ -87,27 +88,29 @@ HUB_MASS_KG = 1.0  # on its own axis, so it has no effect on the motion; only th
 LAYOUTS = ("midpoints", "nodes")
 
 
-def segment_nodes(cfg: Config, layout: str = "midpoints") -> np.ndarray:
+def segment_nodes(cfg: Config, layout: str | None = None) -> np.ndarray:
     """Node (hinge) positions ``x_0 = 0 < ... < x_N = L`` (m), N = ``sim.bodies``.
 
-    ``layout = "nodes"`` instead puts a NODE on every patch edge (the layout the issue first
-    asked for; kept for the comparison in docs/chain.md: its hinges straddle the patch edges
-    and its A-type damping is several times FE's on modes 2 and 3).
+    ``layout`` (None: ``chain.layout``):
 
-    Every patch edge strictly inside the link is the MIDPOINT of a segment (a segment of length
-    ``2a`` centred on it, ``a = min(h/2, half the distance to the neighbouring edge, to 0 or to
-    L)``, h = L/N nominal). A hinge of the bar chain stands for the beam between the midpoints of
-    its two segments (:func:`hinge_regions`), so the hinges' regions then tile every patch
-    exactly: a hinge is wholly inside a patch or wholly outside it, and the patch's tendon is
-    +1 on the hinges inside (docs/chain.md shows why this beats nodes on the patch edges: the
-    A-type damping of modes 1-3). The default 50 mm patch at h = 50 mm gets one hinge, at its
-    centre. Between these fixed points the segments are equal; their counts are chosen greedily
-    to minimise the longest segment. Segments are near the nominal h; only a patch or a gap
-    shorter than h gives segments of that length.
+    - ``"nodes"``: every patch edge is a node (the issue's layout; a patch at the free end gets
+      at least two segments, so that a hinge lies inside it). The hinges at a patch's edges
+      then stand half for bare steel and half for the patch.
+    - ``"midpoints"``: every patch edge strictly inside the link is the MIDPOINT of a segment
+      (length ``2a`` centred on it, ``a = min(h/2, half the distance to the neighbouring edge,
+      to 0 or to L)``, h = L/N). A hinge stands for the beam between the midpoints of its two
+      segments (:func:`hinge_regions`), so every hinge is wholly inside or wholly outside a
+      patch and the tendon is +1 on the hinges inside; the 50 mm patch at h = 50 mm gets one
+      hinge, at its centre. Its A-type damping matches the converged FE model (docs/chain.md).
+
+    Between the fixed points the segments are equal; their counts are chosen greedily to
+    minimise the longest segment. Segments stay near the nominal h; only a patch or a gap
+    shorter than h (``midpoints``: shorter than h) gives shorter segments.
     """
     length, n = cfg.beam.length_m, cfg.sim.bodies
     tol = 1e-9 * length
     h = length / n
+    layout = cfg.chain.layout if layout is None else layout
     if layout not in LAYOUTS:
         raise ValueError(f"layout = {layout!r}: must be one of {LAYOUTS}")
     edges = _unique([x for iv in cfg.patch_intervals() for x in iv if tol < x < length - tol], tol)
@@ -118,13 +121,16 @@ def segment_nodes(cfg: Config, layout: str = "midpoints") -> np.ndarray:
         fixed += [x - a, x + a] if layout == "midpoints" else [x]
     breaks = _unique(fixed, tol)
     gaps = np.diff(breaks)
-    if len(gaps) > n:
+    least = np.ones(len(gaps), int)
+    if layout == "nodes" and any(abs(e - length) <= tol for _, e in cfg.patch_intervals()):
+        least[-1] = 2  # a hinge inside a patch at the free end (see patch_weights)
+    if least.sum() > n:
         raise ConfigError(
-            f"sim.bodies = {n}: the patch layout needs {len(gaps)} bodies (one per interval "
-            f"between the segments centred on patch edges); must be >= {len(gaps)}")
-    counts = np.maximum(1, np.floor(gaps / h + 1e-9)).astype(int)
+            f"sim.bodies = {n}: the patch layout (chain.layout = {layout!r}) needs "
+            f"{least.sum()} bodies; must be >= {least.sum()}")
+    counts = np.maximum(least, np.floor(gaps / h + 1e-9)).astype(int)
     while counts.sum() > n:  # remove from the interval whose segments are shortest
-        can = np.nonzero(counts > 1)[0]
+        can = np.nonzero(counts > least)[0]
         counts[can[np.argmin(gaps[can] / counts[can])]] -= 1
     while counts.sum() < n:  # add to the interval whose segments are longest
         counts[np.argmax(gaps / counts)] += 1
@@ -244,12 +250,13 @@ def patch_weights(cfg: Config, nodes: np.ndarray, stiffness: np.ndarray) -> np.n
     Start from ``w0_ij = k_j int_{region j within patch i} dx/EI`` (:func:`hinge_regions`; the
     last region extended to the free end): hinge j turns by exactly the FE curvature integrated
     over its share of the patch, which matches ``S``, and ``D`` when the hinges sit at the
-    centres of their shares (equal segments inside the patch). With the layout of
-    :func:`segment_nodes` and the patch hinges' bar-chain stiffness (the tuning leaves them
-    alone), ``w0 = 1`` on the hinges inside an interior patch and 0 elsewhere. Then the
-    minimum-norm correction of ``w0`` on the hinges inside the patch that meets both equations
-    exactly (zero to rounding for an interior patch; a patch at the free end, whose far edge
-    has no segment centred on it, gets w = 4/3 on its one hinge at N = 20).
+    centres of their shares (equal segments inside the patch). With the ``midpoints`` layout
+    and the patch hinges' bar-chain stiffness (the tuning leaves them alone), ``w0 = 1`` on the
+    hinges inside an interior patch and 0 elsewhere; with ``nodes``, the edge hinges get the
+    patch's share of their compliance. Then the minimum-norm correction of ``w0`` on the hinges
+    at and inside the patch that meets both equations exactly (zero to rounding for an
+    interior patch; a patch at the free end has no hinge at its far edge and is corrected:
+    with ``midpoints`` at N = 20, w = 4/3 on its one hinge).
     """
     regions = hinge_regions(nodes)
     regions[-1, 1] = nodes[-1]
@@ -269,8 +276,11 @@ def patch_weights(cfg: Config, nodes: np.ndarray, stiffness: np.ndarray) -> np.n
 
 
 def patch_hinges(cfg: Config, nodes: np.ndarray) -> np.ndarray:
-    """(N,) bool: hinges whose region overlaps a patch (their stiffness stays untuned)."""
-    return np.array([any(_compliance(cfg, a, b, patch=i) > 0 for i in range(len(cfg.patches)))
+    """(N,) bool: hinges whose region lies wholly inside a patch. The tuning leaves their
+    stiffness at the bar-chain value ``EI_patch / region length``, so their tendon weight stays
+    exactly 1 and the patch's local compliance exactly FE's."""
+    tol = 1e-12 * cfg.beam.length_m
+    return np.array([any(a >= s - tol and b <= e + tol for s, e in cfg.patch_intervals())
                      for a, b in hinge_regions(nodes)], bool)
 
 
@@ -316,11 +326,11 @@ def _tuned(cfg: Config, tuned: bool | None) -> bool:
 
 
 def chain_params(cfg: Config, tuned: bool | None = None, tune_modes: int | None = None,
-                 layout: str = "midpoints") -> ChainParams:
+                 layout: str | None = None) -> ChainParams:
     """Bar-chain parameters of ``cfg``'s link, with the stiffnesses tuned to the FE model
     (:mod:`flexsim.chain_tuning`, ``tune_modes`` defaults to ``chain.tune_modes``) when
-    ``tuned`` (None: ``chain.tuned`` of the configuration). ``layout``: see
-    :func:`segment_nodes`."""
+    ``tuned`` (None: ``chain.tuned`` of the configuration). ``layout`` (None:
+    ``chain.layout``): see :func:`segment_nodes`."""
     tuned = _tuned(cfg, tuned)
     nodes = segment_nodes(cfg, layout)
     inertia = segment_inertia(cfg, nodes)

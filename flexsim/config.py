@@ -151,6 +151,9 @@ class Chain:
                          default=6)
     integrator: str = _f(one_of("implicitfast", "implicit", "Euler", "RK4", "discrete"),
                          "MuJoCo integrator of the chain", default="implicitfast")
+    layout: str = _f(one_of("nodes", "midpoints"),
+                     "patch edges at segment boundaries or at segment midpoints (docs/chain.md)",
+                     default="nodes")
 
 
 @dataclass(frozen=True)

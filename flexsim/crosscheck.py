@@ -181,6 +181,34 @@ def damped_eigenvalues(model, n_modes: int, eps: float = 1e-6) -> np.ndarray:
     return lam[np.argsort(lam.imag)][:n_modes]
 
 
+def feedback_comparison(cfg, n_modes: int = 3, params=None, fe_modes: int | None = None):
+    """Decay rates (1/s) of modes 1..n under the configuration's composite gains (k_L and k_A),
+    hub locked, linear: ``(chain, fe)``. Chain: MuJoCo's mass matrix and joint stiffness with
+    ``C = c W^T (K_L L + K_A W)`` (W: tendon weights, L: :func:`flexsim.chain.l_lever_arms`);
+    FE: (2.49)-(2.51), on all DOFs, or projected on its first ``fe_modes`` clamped modes (the
+    basis of a modal time-domain model) when given."""
+    from . import eigen, fe
+    from .chain import build_model, l_lever_arms
+
+    model, info = build_model(cfg, None, locked_hub=True, params=params)
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    M = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, M)
+    k_l = np.array([p.k_L for p in cfg.patches])
+    k_a = np.array([p.k_A for p in cfg.patches])
+    W = info.params.patch_weights
+    Lm = l_lever_arms(cfg, info.params.nodes_m)
+    C = info.moment_constant_nm_per_v * W.T @ (k_l[:, None] * Lm + k_a[:, None] * W)
+    chain_a = eigen.damped_modes(M, C, np.diag(model.jnt_stiffness), n_modes).a
+    m = fe.assemble(cfg)
+    Mf, Cf, Kf = m.M, m.feedback_damping(k_l, k_a), m.K
+    if fe_modes is not None:
+        _, phi = eigen.natural_frequencies(Mf, Kf, fe_modes)
+        Mf, Cf, Kf = phi.T @ Mf @ phi, phi.T @ Cf @ phi, phi.T @ Kf @ phi
+    return chain_a, eigen.damped_modes(Mf, Cf, Kf, n_modes).a
+
+
 def a_type_comparison(cfg, n_modes: int = 3, params=None):
     """Decay rates (1/s) of modes 1..n under the configuration's A-type gains (k_L set to 0):
     ``(chain, fe)``, the chain's from :func:`damped_eigenvalues` with ``biasprm[2] = -k_A / c``

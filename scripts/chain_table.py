@@ -54,12 +54,12 @@ def table() -> str:
             "| analytic, uniform bare beam (rad/s) | " + " | ".join(f"{w:.4f}" for w in uni) + " |",
             f"| FE, {fe.assemble(cfg).mesh.n_elements} Hermite elements (rad/s) | "
             + " | ".join(f"{w:.4f}" for w in fe_w) + " |"]
-    for n in BODIES:
-        c = _cfg(f"sim.bodies={n}")
+    for layout, n in [("nodes", n) for n in BODIES] + [("midpoints", 20)]:
+        c = _cfg(f"sim.bodies={n}", f'chain.layout="{layout}"')
         for tuned in (False, True):
             w = chain.chain_frequencies(c, N_MODES, tuned=tuned)
             k = min(c.chain.tune_modes, n // 3)
-            label = f"chain N = {n}, " + (f"tuned ({k} modes)" if tuned else "untuned")
+            label = f"chain `{layout}` N = {n}, " + (f"tuned ({k} modes)" if tuned else "untuned")
             rows.append(f"| {label}: chain/FE - 1 (%) | "
                         + " | ".join(_pct(a / b - 1) for a, b in zip(w, fe_w)) + " |")
     return ("Clamped link, hub locked, default patches. Chain frequencies from MuJoCo's mass "
@@ -68,40 +68,58 @@ def table() -> str:
 
 
 def damping() -> str:
-    """A-type decay rates of modes 1-3, chain (FD linearisation) vs FE, both layouts."""
+    """Decay rates of modes 1-3 under feedback: chain (both layouts) and a truncated FE model
+    against the FE model on all its DOFs."""
     cfg = _cfg()
-    rows = ["| layout, bodies | a_1 chain/FE - 1 | a_2 | a_3 |", "|---|---:|---:|---:|"]
-    fe_a = None
-    for layout in ("midpoints", "nodes"):
-        for n in (20, 40):
-            c = _cfg(f"sim.bodies={n}")
-            a, fe_a = crosscheck.a_type_comparison(c, 3, chain.chain_params(c, layout=layout))
-            rows.append(f"| {layout}, N = {n} | "
-                        + " | ".join(f"{100 * (x / y - 1):+.1f}%" for x, y in zip(a, fe_a)) + " |")
-    return ("Decay rates a_k (1/s) under Table 4.2's k_A alone (k_L = 0), hub locked; FE: "
-            + ", ".join(f"a_{k + 1} = {v:.5f}" for k, v in enumerate(fe_a))
-            + ". `midpoints`: patch edges at segment midpoints (the default); `nodes`: a node "
-            "on every patch edge. Made by `scripts/chain_table.py`.\n\n" + "\n".join(rows))
+    rows = ["| feedback | model | a_1 vs FE | a_2 | a_3 |", "|---|---|---:|---:|---:|"]
+    ref = {}
+    for law, over in (("A-type", ["patches.0.k_L=0.0", "patches.1.k_L=0.0", "patches.2.k_L=0.0"]),
+                      ("composite", [])):
+        for layout in ("nodes", "midpoints"):
+            for n in (20, 40):
+                c = _cfg(f"sim.bodies={n}", *over)
+                par = chain.chain_params(c, layout=layout)
+                if law == "A-type":  # through MuJoCo's actuator path (FD linearisation)
+                    a, ref[law] = crosscheck.a_type_comparison(c, 3, par)
+                else:
+                    a, ref[law] = crosscheck.feedback_comparison(c, 3, par)
+                rows.append(f"| {law} | chain `{layout}`, N = {n} | "
+                            + " | ".join(f"{100 * (x / y - 1):+.1f}%" for x, y in zip(a, ref[law]))
+                            + " |")
+        c = _cfg(*over)
+        _, trunc = crosscheck.feedback_comparison(c, 3, fe_modes=c.sim.fe_modes)
+        rows.append(f"| {law} | FE on its first {c.sim.fe_modes} clamped modes (`sim.fe_modes`) | "
+                    + " | ".join(f"{100 * (x / y - 1):+.1f}%" for x, y in zip(trunc, ref[law]))
+                    + " |")
+    head = "; ".join(f"{law}: " + ", ".join(f"a_{k + 1} = {v:.5f}" for k, v in enumerate(r))
+                     for law, r in ref.items())
+    return ("Decay rates a_k (1/s) of modes 1-3, hub locked, Table 4.2's gains (A-type: k_L = 0), "
+            f"relative to the FE model on all its DOFs ({head}). A-type chain rates come from "
+            "MuJoCo's FD linearisation with the actuator velocity terms, composite ones from "
+            "MuJoCo's mass matrix with the chain's linear feedback matrix. Made by "
+            "`scripts/chain_table.py`.\n\n" + "\n".join(rows))
 
 
 def facts() -> str:
     """Segment lengths, what the tuning changed, and the free-hub frequencies (default chain)."""
-    cfg = _cfg()
-    untuned = chain.chain_params(cfg, tuned=False)
-    tuned = chain.chain_params(cfg)
-    seg = np.diff(tuned.nodes_m)
-    ratio = tuned.stiffness_nm_per_rad / untuned.stiffness_nm_per_rad
-    frozen = chain.patch_hinges(cfg, tuned.nodes_m)
-    lines = [f"- segment lengths (N = {cfg.sim.bodies}): {1e3 * seg.min():.1f} .. "
-             f"{1e3 * seg.max():.1f} mm (nominal {1e3 * cfg.beam.length_m / cfg.sim.bodies:.1f} mm)",
-             f"- tuning ({len(tuned.tune_residual)} modes): hinge stiffness changed by "
-             f"{100 * (ratio.min() - 1):+.1f}% .. {100 * (ratio.max() - 1):+.1f}% of the bar "
-             f"chain; the {int(frozen.sum())} patch hinges unchanged; residual "
-             f"{np.max(np.abs(tuned.tune_residual)):.1e}"]
-    for name, t in (("untuned", False), ("tuned", True)):
-        c, f = crosscheck.free_hub_frequencies(cfg, 4, tuned=t)
-        lines.append(f"- hub free (no PD), {name}: flexible modes 1-4 chain/FE - 1 = "
-                     + ", ".join(f"{100 * (a / b - 1):+.2f}%" for a, b in zip(c, f)))
+    lines = []
+    for layout in ("nodes", "midpoints"):
+        cfg = _cfg(f'chain.layout="{layout}"')
+        untuned = chain.chain_params(cfg, tuned=False)
+        tuned = chain.chain_params(cfg)
+        seg = np.diff(tuned.nodes_m)
+        ratio = tuned.stiffness_nm_per_rad / untuned.stiffness_nm_per_rad
+        frozen = chain.patch_hinges(cfg, tuned.nodes_m)
+        lines += [f"- `{layout}`: segment lengths (N = {cfg.sim.bodies}) {1e3 * seg.min():.1f} .. "
+                  f"{1e3 * seg.max():.1f} mm (nominal {1e3 * cfg.beam.length_m / cfg.sim.bodies:.1f}"
+                  f" mm); tuning ({len(tuned.tune_residual)} modes) changed the hinge stiffnesses"
+                  f" by {100 * (ratio.min() - 1):+.1f}% .. {100 * (ratio.max() - 1):+.1f}%, "
+                  f"{int(frozen.sum())} hinges wholly inside patches kept; residual "
+                  f"{np.max(np.abs(tuned.tune_residual)):.1e}"]
+        for name, t in (("untuned", False), ("tuned", True)):
+            c, f = crosscheck.free_hub_frequencies(cfg, 4, tuned=t)
+            lines.append(f"- `{layout}`, hub free (no PD), {name}: flexible modes 1-4 chain/FE - 1"
+                         " = " + ", ".join(f"{100 * (a / b - 1):+.2f}%" for a, b in zip(c, f)))
     return "Made by `scripts/chain_table.py`.\n\n" + "\n".join(lines)
 
 

@@ -23,28 +23,33 @@ def locked():
 # --- geometry and sections
 
 
+MIDPOINTS = 'chain.layout="midpoints"'
+
+
 @pytest.mark.parametrize("bodies", [10, 20, 33, 60])
-def test_patch_edges_are_segment_midpoints_and_segments_stay_near_nominal(bodies):
-    cfg = config.load(overrides=[f"sim.bodies={bodies}"])
+@pytest.mark.parametrize("layout", ["nodes", "midpoints"])
+def test_patch_edges_sit_where_the_layout_says_and_segments_stay_near_nominal(layout, bodies):
+    cfg = config.load(overrides=[f"sim.bodies={bodies}", f'chain.layout="{layout}"'])
     nodes = chain.segment_nodes(cfg)
     assert len(nodes) == bodies + 1 and nodes[0] == 0.0 and nodes[-1] == cfg.beam.length_m
     assert np.all(np.diff(nodes) > 0)
-    mid = 0.5 * (nodes[:-1] + nodes[1:])
+    where = nodes if layout == "nodes" else 0.5 * (nodes[:-1] + nodes[1:])
     for s, e in cfg.patch_intervals():
-        assert np.min(np.abs(mid - s)) < 1e-12 and np.min(np.abs(mid - e)) < 1e-12
-    # So no hinge's region straddles a patch edge.
-    for a, b in chain.hinge_regions(nodes):
-        for s, e in cfg.patch_intervals():
-            assert b <= s + 1e-12 or a >= e - 1e-12 or (a >= s - 1e-12 and b <= e + 1e-12)
+        assert np.min(np.abs(where - s)) < 1e-12 and np.min(np.abs(where - e)) < 1e-12
+    if layout == "midpoints":  # no hinge's region straddles a patch edge
+        for a, b in chain.hinge_regions(nodes):
+            for s, e in cfg.patch_intervals():
+                assert b <= s + 1e-12 or a >= e - 1e-12 or (a >= s - 1e-12 and b <= e + 1e-12)
     # Issue 3: none shorter than half the nominal length (the default layout has no tiny gaps).
     assert np.min(np.diff(nodes)) >= 0.5 * cfg.beam.length_m / bodies - 1e-12
 
 
-def test_patch_tendons_are_plus_one_on_the_hinges_inside():
+def test_midpoint_tendons_are_plus_one_on_the_hinges_inside():
     # The contract: coefficient +1 on every hinge inside an (interior) patch span, 0 elsewhere.
-    par = chain.chain_params(DEFAULT)
+    cfg = config.load(overrides=[MIDPOINTS])
+    par = chain.chain_params(cfg)
     x = par.nodes_m[:-1]
-    for i, (s, e) in enumerate(DEFAULT.patch_intervals()):
+    for i, (s, e) in enumerate(cfg.patch_intervals()):
         inside = (x > s) & (x < e)
         assert inside.sum() >= 1
         np.testing.assert_array_equal(par.patch_weights[i], inside.astype(float))
@@ -77,10 +82,25 @@ def test_bar_chain_of_a_uniform_beam_is_ei_over_l_with_a_2ei_over_l_root():
     np.testing.assert_allclose(k, [2 * ei / l] + [ei / l] * 9, rtol=1e-12)
 
 
+def test_series_average_across_a_patch_edge_node():
+    # "nodes" layout, 20 bodies: the edge hinge's region is half bare, half covered.
+    cfg = DEFAULT
+    assert cfg.chain.layout == "nodes"
+    nodes = chain.segment_nodes(cfg)
+    k = chain.bar_chain_stiffness(cfg, nodes)
+    ei_b, ei_p = bare_section(cfg).ei_nm2, patch_section(cfg).ei_nm2
+    s, _ = cfg.patch_intervals()[0]
+    js = int(np.argmin(abs(nodes - s)))
+    lb, lp = np.diff(nodes)[js - 1], np.diff(nodes)[js]
+    np.testing.assert_allclose(k[js], 1 / (lb / 2 / ei_b + lp / 2 / ei_p), rtol=1e-12)
+    w = chain.patch_weights(cfg, nodes, k)
+    np.testing.assert_allclose(w[0, js], (lp / 2 / ei_p) * k[js], rtol=1e-9)
+
+
 def test_series_average_inside_a_patch_and_untuned_patch_hinges():
     # 60 bodies: each patch spans 3 hinge regions. Their stiffness is EI_patch over the region
     # length, and the tuning leaves them so (chain.patch_hinges), hence weight exactly 1.
-    cfg = config.load(overrides=["sim.bodies=60"])
+    cfg = config.load(overrides=["sim.bodies=60", MIDPOINTS])
     nodes = chain.segment_nodes(cfg)
     k = chain.bar_chain_stiffness(cfg, nodes)
     ei_p = patch_section(cfg).ei_nm2
@@ -169,7 +189,9 @@ def test_chain_converges_to_the_analytic_beam_as_bodies_grow():
 
 
 @pytest.mark.parametrize("overrides", [[], ["chain.tuned=false"], ["sim.bodies=37"],
-                                       ["patches=[{start_m=0.95}]"], ["pzt.faces=1"]])
+                                       ["patches=[{start_m=0.95}]"], ["pzt.faces=1"],
+                                       [MIDPOINTS], [MIDPOINTS, "patches=[{start_m=0.95}]"],
+                                       [MIDPOINTS, "sim.bodies=37"]])
 def test_static_tip_deflection_and_slope_per_volt_match_fe(overrides):
     # Done-when: within 1% per patch. By construction (patch_weights) the chain reproduces the
     # FE curvature integral exactly; what is left is the FE solve (cond(K) ~ 3e9, so ~1e-6)
