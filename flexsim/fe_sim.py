@@ -120,100 +120,102 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
     t_all = np.arange(n_steps + 1) * h
     th_d, th_d1, th_d2 = profile.angle(t_all), profile.rate(t_all), profile.accel(t_all)
 
-    def known(n):
-        """Reference forcing at step n (exact in time)."""
-        f = np.zeros(nq)
+    def add_known(f, n):
+        """Add the reference forcing at step n (exact in time) to f, in place."""
         if prescribed:
-            f[:m] = -md.a * th_d2[n]
+            f[:m] -= md.a * th_d2[n]
         else:
-            f[m] = kp * th_d[n]
+            f[m] += kp * th_d[n]
         return f
 
     frame_every = max(1, int(round(1.0 / (FRAME_RATE_HZ * h))))
-    out = {k: np.zeros(n_steps + 1) for k in (
-        "t_s", "hub_angle_rad", "hub_rate_rad_s", "hub_ref_rad", "hub_torque_nm",
-        "tip_deflection_m", "kinetic_j", "strain_j", "hub_spring_j", "hub_power_w",
-        "pzt_power_w", "hub_spring_rate_w")}
-    for k in ("voltage_v", "a_signal_rad_s", "l_signal_m_s"):
-        out[k] = np.zeros((n_steps + 1, p))
-    frames_t, frames_eta = [], []
-
+    X = np.zeros((n_steps + 1, 2 * nq))
+    V = np.zeros((n_steps + 1, p))
+    torque_p = np.zeros(n_steps + 1)  # prescribed mode: computed in the loop
     x = np.zeros(2 * nq)
     theta_dd = 0.0
     n_prev = None
+    all_active = np.ones(p, bool)
+    minv_m = None if prescribed else np.linalg.inv(Mq)[m]
     stable, message, last = True, "", n_steps
     for n in range(n_steps + 1):
         q, qd = x[:nq], x[nq:]
         eta, etad = q[:m], qd[:m]
         if prescribed:
-            th, thd, thdd = th_d[n], th_d1[n], th_d2[n]
+            thd, thdd = th_d1[n], th_d2[n]
         else:
-            th, thd = q[m], qd[m]
-        a_sig, l_sig = md.b @ etad, md.l @ etad
-        demand = -k_L * l_sig - k_A * a_sig
-        volt = np.clip(demand, -vmax, vmax)
-        active = np.abs(demand) <= vmax
+            thd = qd[m]
+        demand = -k_L * (md.l @ etad) - k_A * (md.b @ etad)
+        sat = None
+        if p and np.abs(demand).max() > vmax:
+            volt = np.clip(demand, -vmax, vmax)
+            active = np.abs(demand) <= vmax
+            sat = np.zeros(nq)
+            sat[:m] = md.c * md.b.T @ np.where(active, 0.0, volt)
+        else:
+            volt, active = demand, all_active
         phi, ga, g1, Cq = step_matrices(active)
         ms_eta = md.ms @ eta
         quad = eta @ ms_eta
-        # Nonlinear and saturated-channel forcing at this step.
+        # Nonlinear forcing at this step (extrapolated over the step below).
         nl = np.zeros(nq)
         nl[:m] = thd**2 * ms_eta
-        sat = np.zeros(nq)
-        sat[:m] = md.c * md.b.T @ np.where(active, 0.0, volt)
-        if not prescribed:
-            nl[m] = -2.0 * thd * (etad @ ms_eta) - quad * theta_dd
-        # Accelerations (for the hub torque in prescribed mode and theta'' in the hub row).
-        rhs = known(n) + nl + sat - Kq @ q - Cq @ qd
         if prescribed:
-            etadd = rhs
-            torque = md.a @ etadd + (md.J + quad) * thdd + 2.0 * thd * (etad @ ms_eta)
+            rhs = add_known(nl + (sat if sat is not None else 0.0), n) - Kq @ q - Cq @ qd
+            torque_p[n] = md.a @ rhs + (md.J + quad) * thdd + 2.0 * thd * (etad @ ms_eta)
         else:
-            qdd = np.linalg.solve(Mq, rhs)
-            theta_dd = qdd[m]
-            torque = kp * (th_d[n] - th) - kv * thd
-        # Record.
-        out["t_s"][n] = t_all[n]
-        out["hub_angle_rad"][n] = th
-        out["hub_rate_rad_s"][n] = thd
-        out["hub_ref_rad"][n] = th_d[n]
-        out["hub_torque_nm"][n] = torque
-        out["tip_deflection_m"][n] = md.tip @ eta
-        out["voltage_v"][n] = volt
-        out["a_signal_rad_s"][n] = a_sig
-        out["l_signal_m_s"][n] = l_sig
-        out["kinetic_j"][n] = 0.5 * (etad @ etad + 2.0 * thd * (md.a @ etad) + thd**2 * (md.J + quad))
-        out["strain_j"][n] = 0.5 * eta @ (md.k @ eta)
-        dth = th - th_d[n]
-        out["hub_spring_j"][n] = 0.5 * kp * dth**2
-        out["hub_power_w"][n] = thd * torque
-        out["pzt_power_w"][n] = md.c * volt @ a_sig
-        out["hub_spring_rate_w"][n] = kp * dth * (thd - th_d1[n])
-        if n % frame_every == 0:
-            frames_t.append(t_all[n])
-            frames_eta.append(eta.copy())
-        if not (np.all(np.isfinite(x)) and abs(out["tip_deflection_m"][n]) <= cfg.beam.length_m):
+            nl[m] = -2.0 * thd * (etad @ ms_eta) - quad * theta_dd
+            rhs = add_known(nl + (sat if sat is not None else 0.0), n) - Kq @ q - Cq @ qd
+            theta_dd = minv_m @ rhs
+        X[n] = x
+        V[n] = volt
+        tip = md.tip @ eta
+        if not abs(tip) <= cfg.beam.length_m or (n % 200 == 0 and not np.all(np.isfinite(x))):
             stable, last = False, n
             message = (f"FE run diverged at t = {t_all[n]:.4g} s: |tip deflection| = "
-                       f"{abs(out['tip_deflection_m'][n]):.3g} m exceeds the link length "
-                       f"{cfg.beam.length_m:g} m (or is not finite); series kept up to there")
+                       f"{abs(tip):.3g} m exceeds the link length {cfg.beam.length_m:g} m "
+                       f"(or is not finite); series kept up to there")
             break
         if n == n_steps:
             break
         # Exact step with first-order hold on the forcing.
         nl_next = nl if n_prev is None else 2.0 * nl - n_prev
-        f0 = known(n) + nl + sat
-        f1 = known(n + 1) + nl_next + sat
+        f0 = add_known(nl.copy() if sat is None else nl + sat, n)
+        f1 = add_known(nl_next if sat is None else nl_next + sat, n + 1)
         n_prev = nl
         x = phi @ x + ga @ f0 + g1 @ f1
         if progress is not None and n % 1000 == 999:
             progress(1000)
 
-    out = {k: v[: last + 1] for k, v in out.items()}
-    w_nodes = _node_deflections(md, np.array(frames_eta).reshape(-1, m))
+    # Series from the stored states (vectorised).
+    sl = slice(0, last + 1)
+    X, V, t = X[sl], V[sl], t_all[sl]
+    eta, etad = X[:, :m], X[:, nq: nq + m]
+    if prescribed:
+        th, thd, torque = th_d[sl], th_d1[sl], torque_p[sl]
+    else:
+        th, thd = X[:, m], X[:, nq + m]
+        torque = kp * (th_d[sl] - th) - kv * thd
+    a_sig, l_sig = etad @ md.b.T, etad @ md.l.T
+    quad = np.einsum("ti,ti->t", eta, eta @ md.ms.T)
+    dth = th - th_d[sl]
+    out = {
+        "t_s": t, "hub_angle_rad": th, "hub_rate_rad_s": thd, "hub_ref_rad": th_d[sl],
+        "hub_torque_nm": torque, "tip_deflection_m": eta @ md.tip, "voltage_v": V,
+        "a_signal_rad_s": a_sig, "l_signal_m_s": l_sig,
+        "kinetic_j": 0.5 * (np.einsum("ti,ti->t", etad, etad) + 2.0 * thd * (etad @ md.a)
+                            + thd**2 * (md.J + quad)),
+        "strain_j": 0.5 * np.einsum("ti,ti->t", eta, eta @ md.k),
+        "hub_spring_j": 0.5 * kp * dth**2, "hub_power_w": thd * torque,
+        "pzt_power_w": md.c * np.einsum("tp,tp->t", V, a_sig),
+        "hub_spring_rate_w": kp * dth * (thd - th_d1[sl]),
+    }
+    fi = np.arange(0, last + 1, frame_every)
+    frames_t, frames_eta = t[fi], eta[fi]
+    w_nodes = _node_deflections(md, np.asarray(frames_eta).reshape(-1, m))
     x_nodes = model.mesh.nodes_m
     xy = np.stack([np.broadcast_to(x_nodes, w_nodes.shape), w_nodes], axis=-1)
-    out.update(frame_t_s=np.array(frames_t), frame_nodes_hub_m=xy, stable=stable,
+    out.update(frame_t_s=np.asarray(frames_t), frame_nodes_hub_m=xy, stable=stable,
                message=message, patch_spans_m=cfg.patch_intervals(),
                info={"fe_modes": m, "fe_elements": model.mesh.n_elements,
                      "omega_max_rad_s": float(md.omega[-1]),
