@@ -174,7 +174,8 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
             if not np.all(np.isfinite(data.qvel)) or np.max(np.abs(data.qpos[hq])) > 1.0:
                 stable, last = False, n
                 message = (f"MuJoCo run diverged at t = {t_all[n]:.4g} s: a hinge angle exceeds "
-                           f"1 rad or the state is not finite; series kept up to there")
+                           f"1 rad or the state is not finite; series kept up to there"
+                           + _step_hint(model, h))
                 break
             if progress is not None and n % 1000 == 999:
                 progress(1000)
@@ -213,6 +214,27 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
     if sampled is not None:
         out["sensed"] = sampled.series()
     return out
+
+
+def omega_max(model) -> float:
+    """Highest natural frequency (rad/s) of the chain's joint springs at rest (hub included)."""
+    import scipy.linalg
+
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    full = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, full)
+    k = np.diag(model.jnt_stiffness[model.dof_jntid])
+    return float(np.sqrt(np.abs(scipy.linalg.eigh(k, full, eigvals_only=True)).max()))
+
+
+def _step_hint(model, h: float) -> str:
+    """A hint for the divergence message when h breaks the explicit spring limit 2/omega_max."""
+    w = omega_max(model)
+    if w * h < 2.0:
+        return ""
+    return (f"; the chain's stiffest spring mode (omega_max = {w:.0f} rad/s) needs "
+            f"sim.timestep_s < 2/omega_max = {2.0 / w:.3g} s (joint springs are explicit)")
 
 
 def _dof_qpos(model) -> np.ndarray:

@@ -162,12 +162,12 @@ def section_modes(out):
         "~30 1/s with 80 elements, none with 20 or 40).\n")
 
 
-def run_cases(h=None, desc="cases"):
+def run_cases(step_factor=1.0, desc="cases"):
     res = {}
     for case, ctrl, path in tqdm(CASES, desc=desc, file=sys.stderr):
         cfg = config.load(path)
         for model in ("mujoco", "fe"):
-            r = simulate(cfg, ctrl, model, timestep_s=h)
+            r = simulate(cfg, ctrl, model, timestep_s=cfg.sim.timestep_s * step_factor)
             r.case = case
             res[(case, model)] = r
     return res
@@ -175,7 +175,8 @@ def run_cases(h=None, desc="cases"):
 
 def section_results(out, res):
     out.append("## Controllers on both models, and the thesis's claims\n")
-    out.append("Default slew (30 deg quintic, 12 s, window 40 s, h = 5e-4 s); reduction of the "
+    out.append("Default slew (30 deg quintic, 12 s, window 40 s, h = 5e-4 s; 2.5e-4 s on the "
+               "tip-patch layout); reduction of the "
                "post-slew RMS against the hub-only run on the same layout and model. Produced by "
                "`flexsim compare` too (`make run`).\n")
     out.append("| case | model | tip peak (mm) | RMS after slew (mm) | vs hub | settling (s) | "
@@ -237,17 +238,18 @@ def section_results(out, res):
 
 
 def section_convergence(out, coarse):
-    fine = run_cases(h=2.5e-4, desc="h/2")
+    fine = run_cases(step_factor=0.5, desc="h/2")
     out.append("## Step convergence\n")
-    out.append("Post-slew RMS tip deflection at the default step h = 5e-4 s and at h/2, "
+    out.append("Post-slew RMS tip deflection at each case's step h (5e-4 s, the default; "
+               "2.5e-4 s for the tip-patch layout, see `configs/ltype_tip.toml`) and at h/2, "
                "default slew and window (bar: < 1 % change):\n")
-    out.append("| case | model | RMS at h (mm) | RMS at h/2 (mm) | change | stable (h, h/2) |")
-    out.append("|---|---|---|---|---|---|")
+    out.append("| case | model | h (s) | RMS at h (mm) | RMS at h/2 (mm) | change | stable (h, h/2) |")
+    out.append("|---|---|---|---|---|---|---|")
     for key, r in coarse.items():
         f = fine[key]
         a, b = r.metrics.tip_rms_after_slew_m, f.metrics.tip_rms_after_slew_m
         ch = abs(b / a - 1) if np.isfinite(a) and np.isfinite(b) and a > 0 else float("nan")
-        out.append(f"| {key[0]} | {key[1]} | {mm(a)} | {mm(b)} | "
+        out.append(f"| {key[0]} | {key[1]} | {r.timestep_s:g} | {mm(a)} | {mm(b)} | "
                    f"{'-' if not np.isfinite(ch) else f'{100 * ch:.3f} %'} | "
                    f"{r.stable}, {f.stable} |")
     out.append("")
