@@ -50,6 +50,22 @@ DAMPING = (0.0, 0.005, 0.01, 0.02, 0.05)
 N_MODES = 10
 
 
+def _sensing(cfg, **kw):
+    return replace(cfg, sensing=replace(cfg.sensing, **kw))
+
+
+# (setting, values, unit, make(cfg, value) -> (cfg, closed_loop keyword arguments))
+SWEEPS = [
+    ("delay", (0.0, 5.0, 10.0, 20.0, 30.0), "ms", lambda c, v: (c, {"delay_s": v / 1e3})),
+    ("filter cut-off", (10.0, 20.0, 30.0, 40.0), "Hz",
+     lambda c, v: (_sensing(c, filter_cutoff_hz=v), {})),
+    ("filter order", (0, 1, 2, 4), "", lambda c, v: (c, {"filter_order": v})),
+    ("loop rate", (100.0, 120.0, 200.0, 500.0), "Hz",
+     lambda c, v: (_sensing(c, filter_cutoff_hz=min(c.sensing.filter_cutoff_hz, 0.45 * v)),
+                   {"sample_rate_hz": v})),
+]
+
+
 def scaled(cfg, g: float):
     return cfg.with_patches([replace(p, k_L=g * p.k_L, k_A=g * p.k_A) for p in cfg.patches])
 
@@ -226,6 +242,12 @@ def main(argv=None) -> int:
         low = analyse(cfg, 0.1 * k_L, 0.1 * k_A, kw)
         chain_rows.append((label, m, low))
     cont_low, _ = continuous_decay(cfg, 0.1 * k_L, 0.1 * k_A, N_MODES)
+    sweeps = []
+    for name, values, unit, make in SWEEPS:
+        for v in tqdm(values, desc=f"sweep {name}", file=sys.stderr):
+            c, kw = make(cfg, v)
+            sweeps.append((name, f"{v:g} {unit}", closed_loop(c, k_L, k_A, N_MODES, **kw),
+                           closed_loop(c, 0.1 * k_L, 0.1 * k_A, N_MODES, **kw)))
     scale_rows = {}
     for c in tqdm(("L", "A", "composite"), desc="gain sweep", file=sys.stderr):
         kl, ka = gains(cfg, c)
@@ -246,12 +268,12 @@ def main(argv=None) -> int:
     plt.close(fig)
 
     write_page(cfg, exp_cfg, res, recon, cont, cont_low, omega, chain_rows, scale_rows,
-               stable_rows, hub, hub_limit, args.quick)
+               stable_rows, hub, hub_limit, args.quick, sweeps)
     print(f"wrote {DOC.relative_to(ROOT)} and {len(list(FIG.glob('*.png')))} figures")
     return 0
 
 
-def findings(cfg, res, recon, cont, chain_rows, stable_rows, hub):
+def findings(cfg, res, recon, cont, chain_rows, stable_rows, hub, sweeps):
     """The page's conclusions, each built from the numbers it states."""
     out = []
     verdict = {c: res[(c, 1.0, "experiment")].stable for c in CONTROLLERS}
@@ -279,6 +301,17 @@ def findings(cfg, res, recon, cont, chain_rows, stable_rows, hub):
                "phase near mode 4, where the velocity feedback turns into excitation; without "
                "them (2-tap difference) it is the modes above the Nyquist rate that the hold "
                "destabilises instead.")
+    d = {v: m.decay_1_s[2] for name, v, m, _ in sweeps if name == "delay"}
+    f = {v: m.decay_1_s[2] for name, v, m, _ in sweeps if name == "filter order"}
+    out.append("Cost in damping (section 4, composite gains): mode 3 decays at "
+               f"{cont[2]:.2f} 1/s in the continuous loop; sampled with the filter it keeps "
+               f"{d['0 ms']:.2f} 1/s without delay, {d['5 ms']:.2f} with 5 ms, {d['10 ms']:.2f} "
+               f"with the default 10 ms and {d['20 ms']:.2f} (growing) with 20 ms; without the "
+               f"filter (10 ms delay) it keeps {f['0 ']:.2f} 1/s, with the 2nd-order filter "
+               f"{f['2 ']:.2f}, with a 4th-order one {f['4 ']:.2f}. Modes 1 and 2: {cont[0]:.3f} and "
+               f"{cont[1]:.3f} 1/s continuous, {default.decay_1_s[0]:.3f} and "
+               f"{default.decay_1_s[1]:.3f} through the default chain (the 7 zones read "
+               "them more strongly than the patch signals do).")
     z = DAMPING.index(0.01)
     out.append("Stable gains (section 5): on the undamped link none (every positive gain "
                "destabilises a mode); with 1 % modal damping in every mode, A-type and composite "
@@ -316,7 +349,7 @@ def findings(cfg, res, recon, cont, chain_rows, stable_rows, hub):
 
 
 def write_page(cfg, exp_cfg, res, recon, cont, cont_low, omega, chain_rows, scale_rows,
-               stable_rows, hub, hub_limit, quick):
+               stable_rows, hub, hub_limit, quick, sweeps):
     s, a = cfg.sensing, cfg.actuation
     L = []
     w = L.append
@@ -335,7 +368,7 @@ def write_page(cfg, exp_cfg, res, recon, cont, cont_low, omega, chain_rows, scal
     w("")
     w("## Findings")
     w("")
-    for line in findings(cfg, res, recon, cont, chain_rows, stable_rows, hub):
+    for line in findings(cfg, res, recon, cont, chain_rows, stable_rows, hub, sweeps):
         w(f"- {line}")
     w("")
     w("## Settings (defaults) and what is assumed")
@@ -424,6 +457,16 @@ def write_page(cfg, exp_cfg, res, recon, cont, cont_low, omega, chain_rows, scal
     w("Modes are matched to eigenvalues by the energy of their eigenvectors; a decay far above "
       "the others (hundreds of 1/s) is an eigenvalue near z = 0 matched to a mode the loop has "
       "mixed with the filter or delay states, and the spectral radius is the safe summary.")
+    w("")
+    w("One setting of the default chain changed at a time (composite law; decay of modes 1-3 "
+      "in 1/s at the Table 4.2 gains, and the spectral radius at x1 and x0.1):")
+    w("")
+    w("| setting | value | mode 1 | mode 2 | mode 3 | least damped mode (x1) | radius x1 | radius x0.1 |")
+    w("|---|---|---|---|---|---|---|---|")
+    for name, value, m, low in sweeps:
+        k = int(np.argmin(m.decay_1_s))
+        w(f"| {name} | {value} | " + " | ".join(f"{v:.3f}" for v in m.decay_1_s[:3])
+          + f" | {k + 1}: {m.decay_1_s[k]:.3f} | {m.spectral_radius:.4f} | {low.spectral_radius:.4f} |")
     w("")
     w("Mode frequencies (clamped, rad/s): " + ", ".join(f"{v:.1f}" for v in omega[:5]) + "; the "
       f"loop's Nyquist frequency is {math.pi * s.sample_rate_hz:.0f} rad/s.")
