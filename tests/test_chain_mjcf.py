@@ -66,3 +66,22 @@ def test_chain_tables_in_readme_and_docs_are_current():
     r = subprocess.run([sys.executable, str(ROOT / "scripts" / "chain_table.py"), "--check"],
                        capture_output=True, text=True, cwd=ROOT, timeout=300)
     assert r.returncode == 0, r.stderr
+
+
+def test_modes_both_json_shows_the_done_when():
+    # Issue 3, done-when: default configuration and bodies, tuned chain's first 3 frequencies
+    # within 0.2% of the converged FE model (fe_elements >= 80), shown by this command.
+    import json
+
+    r = _flexsim("modes", "--model", "both", "--json")
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    assert out["fe"]["elements"] >= 80 and out["mujoco"]["tuned"] is True
+    assert out["mujoco"]["bodies"] == config.defaults().sim.bodies
+    assert set(out["mujoco"]) >= {"omega_rad_s", "bodies", "tuned"}
+    assert all(abs(p) < 0.2 for p in out["mujoco_vs_fe_percent"][:3])
+    mj, fd = np.array(out["mujoco"]["omega_rad_s"]), np.array(out["mujoco"]["fd_omega_rad_s"])
+    np.testing.assert_allclose(fd, mj, rtol=1e-8)  # see test_chain.py for the tolerance
+    r = _flexsim("modes", "--model", "mujoco", "--untuned", "--json")
+    out = json.loads(r.stdout)
+    assert out["mujoco"]["tuned"] is False and "fe" not in out

@@ -6,7 +6,7 @@ finite-difference linearisation of one step (:mod:`flexsim.crosscheck`). ``--mod
 them, with the chain's per-mode difference from FE in percent.
 
 JSON keys (a contract): ``fe = {omega_rad_s, elements}``, ``analytic_uniform_rad_s``,
-``mujoco = {omega_rad_s, fd_omega_rad_s, bodies, tuned}``, and with ``both``
+``mujoco = {omega_rad_s, fd_omega_rad_s, bodies, tuned, layout}``, and with ``both``
 ``mujoco_vs_fe_percent`` (100 (omega_chain / omega_FE - 1) per mode).
 """
 
@@ -38,7 +38,7 @@ def fe_frequencies(cfg, n_modes: int = N_MODES):
 
 
 def mujoco_frequencies(cfg, tuned: bool | None, n_modes: int = N_MODES) -> dict:
-    """``{omega_rad_s, fd_omega_rad_s, bodies, tuned}`` of the MuJoCo chain, hub locked."""
+    """``{omega_rad_s, fd_omega_rad_s, bodies, tuned, layout}`` of the MuJoCo chain, hub locked."""
     from ..chain import build_model
     from ..crosscheck import fd_frequencies, mass_matrix_frequencies
 
@@ -46,7 +46,7 @@ def mujoco_frequencies(cfg, tuned: bool | None, n_modes: int = N_MODES) -> dict:
     n = min(n_modes, info.n_bodies)
     return {"omega_rad_s": mass_matrix_frequencies(model, n).tolist(),
             "fd_omega_rad_s": fd_frequencies(model, n).tolist(),
-            "bodies": info.n_bodies, "tuned": info.tuned}
+            "bodies": info.n_bodies, "tuned": info.tuned, "layout": cfg.chain.layout}
 
 
 def run(args) -> int:
@@ -77,8 +77,8 @@ def _print_table(cfg, out: dict) -> None:
         parts.append(f"FE with {out['fe']['elements']} Hermite elements")
     if "mujoco" in out:
         mj = out["mujoco"]
-        parts.append(f"MuJoCo chain of {mj['bodies']} bodies ({'tuned' if mj['tuned'] else 'untuned'}; "
-                     "M: mass matrix, FD: mjd_transitionFD)")
+        parts.append(f"MuJoCo chain of {mj['bodies']} bodies ({'tuned' if mj['tuned'] else 'untuned'}, "
+                     f"layout {mj['layout']}; M: mass matrix, FD: mjd_transitionFD)")
     print(f"Clamped link, hub locked, {len(cfg.patches)} patch(es): " + "; ".join(parts)
           + "; analytic = uniform bare beam")
     cols = [("analytic rad/s", out["analytic_uniform_rad_s"])]
