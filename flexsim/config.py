@@ -136,7 +136,7 @@ class Sim:
     bodies: int = _f(at_least(2), "rigid bodies in the MuJoCo chain")
     fe_elements: int = _f(at_least(1), "FE mesh: maximum element length is length_m / fe_elements")
     fe_modes: int = _f(at_least(1), "clamped modes kept by the FE time-domain model (fe_sim)",
-                       default=10)
+                       default=80)
     settle_band_m: float = _f(positive, "settling band on |tip deflection| (metrics)",
                               default=0.005)
 
@@ -153,7 +153,7 @@ class Chain:
                          "MuJoCo integrator of the chain", default="implicitfast")
     layout: str = _f(one_of("nodes", "midpoints"),
                      "patch edges at segment boundaries or at segment midpoints (docs/chain.md)",
-                     default="nodes")
+                     default="midpoints")
 
 
 @dataclass(frozen=True)

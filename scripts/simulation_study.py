@@ -24,7 +24,7 @@ import numpy as np  # noqa: E402
 from tqdm import tqdm  # noqa: E402
 
 from controllers import PztFeedback  # noqa: E402
-from flexsim import config, fe, fe_sim, plots  # noqa: E402
+from flexsim import config, eigen, fe, fe_sim, plots  # noqa: E402
 from flexsim.simulate import simulate  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -139,27 +139,52 @@ def section_window(out):
 
 def section_modes(out):
     cfg0 = config.load()
-    out.append("## FE truncation: `sim.fe_modes`\n")
-    out.append("Post-slew RMS tip deflection (mm) of the FE model vs the number of clamped modes "
-               "kept (default slew):\n")
-    out.append("| modes | highest omega (rad/s) | hub | composite | L (tip patch) |")
-    out.append("|---|---|---|---|---|")
     lcfg0 = config.load(L_CONFIG)
-    for m in tqdm((4, 6, 10, 20), desc="fe_modes", file=sys.stderr):
+    model, lmodel = fe.assemble(cfg0), fe.assemble(lcfg0)
+    k_L = np.array([p.k_L for p in cfg0.patches])
+    k_A = np.array([p.k_A for p in cfg0.patches])
+    out.append("## FE truncation: `sim.fe_modes = 80`\n")
+    out.append("The FE time-domain model keeps the first `sim.fe_modes` clamped modes. Decay rates "
+               "a_1..a_3 (1/s) of the clamped link under the composite law (Table 4.2 gains) and "
+               "the largest real part of any mode under the tip patch's L-type law, vs modes kept "
+               f"(full = all {model.n_dof} DOFs of the {model.mesh.n_elements}-element model):\n")
+    out.append("| modes | highest omega (rad/s) | composite a_1 | a_2 | a_3 | "
+               "L tip patch: max Re (1/s) |")
+    out.append("|---|---|---|---|---|---|")
+    for m in (10, 20, 40, 80, 120, model.n_dof):
+        md, lmd = fe_sim.Modal(model, m), fe_sim.Modal(lmodel, m)
+        dm = eigen.damped_modes(np.eye(md.omega.size),
+                                md.damping(k_L, k_A, np.ones(len(k_L), bool)), md.k, 3)
+        lk = np.array([p.k_L for p in lcfg0.patches])
+        K1, K2 = eigen.state_matrices(np.eye(lmd.omega.size),
+                                      lmd.damping(lk, 0 * lk, np.ones(len(lk), bool)), lmd.k)
+        import scipy.linalg
+
+        mx = scipy.linalg.eig(K2, K1, right=False).real.max()
+        name = "full" if m == model.n_dof else str(m)
+        out.append(f"| {name} | {md.omega[-1]:.0f} | {dm.a[0]:.4f} | {dm.a[1]:.4f} | "
+                   f"{dm.a[2]:.4f} | {mx:+.3g} |")
+    out.append("")
+    out.append("Post-slew RMS tip deflection (mm), default slew, vs modes kept:\n")
+    out.append("| modes | hub | A | composite | L (tip patch) |")
+    out.append("|---|---|---|---|---|")
+    for m in tqdm((10, 40, 80), desc="fe_modes", file=sys.stderr):
         cfg = replace(cfg0, sim=replace(cfg0.sim, fe_modes=m))
         lcfg = replace(lcfg0, sim=replace(lcfg0.sim, fe_modes=m))
-        w = fe_sim.Modal(fe.assemble(cfg), m).omega[-1]
-        vals = [simulate(cfg, "hub", "fe"), simulate(cfg, "composite", "fe"),
-                simulate(lcfg, "L", "fe")]
-        out.append(f"| {m} | {w:.0f} | " + " | ".join(mm(v.metrics.tip_rms_after_slew_m)
-                                                      for v in vals) + " |")
+        vals = [simulate(cfg, "hub", "fe"), simulate(cfg, "A", "fe"),
+                simulate(cfg, "composite", "fe"), simulate(lcfg, "L", "fe")]
+        out.append(f"| {m} | " + " | ".join(mm(v.metrics.tip_rms_after_slew_m) for v in vals)
+                   + " |")
     out.append("")
     out.append(
-        "Ten modes (up to ~490 rad/s, as many as the thesis's Chapter 3 analyses) are converged "
-        "for these metrics. The full 80-element model is not used in time: the ideal L-type law "
-        "(non-collocated) makes some of its highest modes, which move with the mesh and no sensor "
-        "could follow, unstable (the tip-patch case has a mode near 5.8e4 rad/s growing at "
-        "~30 1/s with 80 elements, none with 20 or 40).\n")
+        "Why truncate at all: the ideal L-type law is non-collocated, and on the full model it "
+        "makes modes far above any sensing bandwidth unstable (tip patch: a mode near 5.8e4 "
+        "rad/s, present from about 120 modes on; it moves with the mesh). Why 80: the collocated "
+        "A-type part converges slowly in the number of modes (a patch's moment pair is a local "
+        "load: with 10 modes a_2 and a_3 come out 4-16 times too large, the first-mode rate "
+        "20 % too large); 80 modes is the most the L-type case allows stably, and brings "
+        "a_1..a_3 within about 3, 17 and 18 % of the full model. The hub-only and L-type "
+        "results do not depend on the choice.\n")
 
 
 def run_cases(step_factor=1.0, desc="cases"):
