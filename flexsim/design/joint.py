@@ -59,6 +59,7 @@ class JointDesign:
     # The full pencil's round-off on this layout: its largest real part with the L gains zeroed,
     # where (2.44) makes the exact answer <= 0, so any positive value there is round-off.
     full_roundoff: float | None = None
+    full_max_real_freq: float | None = None   # |Im lambda| (rad/s) of that eigenvalue
 
     @property
     def slowest_decay(self) -> float:
@@ -99,6 +100,7 @@ class JointDesign:
             "within_voltage": self.within_voltage, "feasible": self.feasible,
             "chatter_tol": self.chatter_tol, "band_max_real": self.band_max_real,
             "full_max_real": self.full_max_real, "full_roundoff": self.full_roundoff,
+            "full_max_real_freq": self.full_max_real_freq,
         }
 
 
@@ -161,18 +163,20 @@ def evaluate(cfg: Config, starts_m, k_L, k_A, n_modes: int = 10, retained: int =
     stable_band = band <= maps.ROUNDOFF_RAD_S
     peak = (slew_peak_voltage(c, mp, k_L, k_A) if voltage and stable_band
             else np.full(starts_m.size, np.inf if voltage else np.nan))
-    full = noise = None
+    full = noise = freq = None
     if full_check:
-        full = _full_max_real(model, k_L, k_A)
-        noise = _full_max_real(model, np.zeros_like(k_L), k_A)
+        lf = _full_eigenvalues(model, k_L, k_A)
+        top = lf[np.argmax(lf.real)]
+        full, freq = float(top.real), float(abs(top.imag))
+        noise = float(_full_eigenvalues(model, np.zeros_like(k_L), k_A).real.max())
     return JointDesign(starts_m, k_L, k_A, t.a[0], t.b[0], mp.omega[:t.a.shape[1]], peak,
-                       cfg.pzt.max_voltage_v, chatter_tol, band, full, noise)
+                       cfg.pzt.max_voltage_v, chatter_tol, band, full, noise, freq)
 
 
-def _full_max_real(model: fe.FEModel, k_L, k_A) -> float:
+def _full_eigenvalues(model: fe.FEModel, k_L, k_A) -> np.ndarray:
     K1, K2 = eigen.state_matrices(model.M, model.feedback_damping(k_L, k_A), model.K)
     lam = scipy.linalg.eigvals(K2, K1)
-    return float(lam.real[np.isfinite(lam)].max())
+    return lam[np.isfinite(lam)]
 
 
 def _layout_violation(cfg: Config, starts: np.ndarray) -> float:
