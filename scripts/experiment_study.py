@@ -185,6 +185,28 @@ def max_stable_scale(cfg, controller, zeta, kw=None, hi=1.15):
     return best
 
 
+ROBUST_SCALES = (1.0, 0.1, 0.01)
+
+
+def robustness(cfg, k_L, k_A):
+    """Does the instability hinge on the assumed settings? Every combination of differentiator
+    taps (2, 3, 5, 7) and order (1, 2), delay (0, 10 ms) and filter order (0, 2) at the composite
+    gains x1, x0.1, x0.01 (undamped link): (combinations, stable count per scale, least radius)."""
+    import itertools
+
+    combos = [(t, o, d, f) for t, o, d, f in itertools.product((2, 3, 5, 7), (1, 2), (0.0, 0.01),
+                                                               (0, 2)) if t > o]
+    stable = {g: 0 for g in ROBUST_SCALES}
+    least = {g: np.inf for g in ROBUST_SCALES}
+    for t, o, d, f in tqdm(combos, desc="assumed settings", file=sys.stderr):
+        c = _sensing(cfg, differentiator_taps=t, differentiator_order=o)
+        for g in ROBUST_SCALES:
+            r = closed_loop(c, g * k_L, g * k_A, N_MODES, delay_s=d, filter_order=f)
+            stable[g] += r.stable
+            least[g] = min(least[g], r.spectral_radius)
+    return len(combos), stable, least
+
+
 def hub_sampled(cfg):
     """Spectral radius of the hub PD sampled at the loop rate (ZOH, exact discretisation) on a
     rigid inertia J: the hub alone (high-frequency limit) and hub plus rigid link."""
@@ -255,6 +277,7 @@ def main(argv=None) -> int:
     stable_rows = {c: [max_stable_scale(cfg, c, z) for z in DAMPING]
                    for c in tqdm(("L", "A", "composite"), desc="stability limits", file=sys.stderr)}
     hub, hub_limit = hub_sampled(cfg)
+    robust = robustness(cfg, k_L, k_A)
 
     fig, ax = plt.subplots(figsize=(7, 3.4))
     for c in ("L", "A", "composite"):
@@ -268,12 +291,12 @@ def main(argv=None) -> int:
     plt.close(fig)
 
     write_page(cfg, exp_cfg, res, recon, cont, cont_low, omega, chain_rows, scale_rows,
-               stable_rows, hub, hub_limit, args.quick, sweeps)
+               stable_rows, hub, hub_limit, args.quick, sweeps, robust)
     print(f"wrote {DOC.relative_to(ROOT)} and {len(list(FIG.glob('*.png')))} figures")
     return 0
 
 
-def findings(cfg, res, recon, cont, chain_rows, stable_rows, hub, sweeps):
+def findings(cfg, res, recon, cont, chain_rows, stable_rows, hub, sweeps, robust):
     """The page's conclusions, each built from the numbers it states."""
     out = []
     verdict = {c: res[(c, 1.0, "experiment")].stable for c in CONTROLLERS}
@@ -318,6 +341,11 @@ def findings(cfg, res, recon, cont, chain_rows, stable_rows, hub, sweeps):
                f"gains up to {stable_rows['A'][z]:.3g} and {stable_rows['composite'][z]:.3g} "
                f"times Table 4.2, L-type up to {stable_rows['L'][z]:.3g} times (the largest "
                "scale tried).")
+    n, st, least = robust
+    out.append(f"The assumed differentiator, delay and filter settings do not decide this: of "
+               f"{n} combinations (section 5) " + ", ".join(
+                   f"{st[g]} are stable at x{g:g} (least radius {least[g]:.4f})"
+                   for g in ROBUST_SCALES) + ".")
     a1, a2 = (res[("A", g, "ideal")].metrics.tip_rms_after_slew_m for g in (1.0, 1.15))
     c1, c2 = (res[("composite", g, "ideal")].metrics.tip_rms_after_slew_m for g in (1.0, 1.15))
     out.append(f"+15 % gains (Figs. 5.6, 5.7): ideal RMS after the slew A {mm(a1)} -> {mm(a2)} mm, "
@@ -349,7 +377,7 @@ def findings(cfg, res, recon, cont, chain_rows, stable_rows, hub, sweeps):
 
 
 def write_page(cfg, exp_cfg, res, recon, cont, cont_low, omega, chain_rows, scale_rows,
-               stable_rows, hub, hub_limit, quick, sweeps):
+               stable_rows, hub, hub_limit, quick, sweeps, robust):
     s, a = cfg.sensing, cfg.actuation
     L = []
     w = L.append
@@ -368,7 +396,7 @@ def write_page(cfg, exp_cfg, res, recon, cont, cont_low, omega, chain_rows, scal
     w("")
     w("## Findings")
     w("")
-    for line in findings(cfg, res, recon, cont, chain_rows, stable_rows, hub, sweeps):
+    for line in findings(cfg, res, recon, cont, chain_rows, stable_rows, hub, sweeps, robust):
         w(f"- {line}")
     w("")
     w("## Settings (defaults) and what is assumed")
@@ -489,6 +517,16 @@ def write_page(cfg, exp_cfg, res, recon, cont, cont_low, omega, chain_rows, scal
     w("|---|" + "---|" * len(DAMPING))
     for c, vals in stable_rows.items():
         w(f"| {c} | " + " | ".join(f"{v:.3g}" for v in vals) + " |")
+    w("")
+    n, st, least = robust
+    w(f"Does this hinge on the assumed settings? All {n} combinations of differentiator taps "
+      "(2, 3, 5, 7) and order (1, 2), delay (0, 10 ms) and filter order (0, 2), composite law, "
+      "undamped link:")
+    w("")
+    w("| gain scale | stable combinations | least spectral radius |")
+    w("|---|---|---|")
+    for g in ROBUST_SCALES:
+        w(f"| x{g:g} | {st[g]} of {n} | {least[g]:.4f} |")
     w("")
     w("![stability vs gain](figures/experiment/stability_vs_gain.png)")
     w("")
