@@ -13,9 +13,9 @@ Model (names are a contract; others drive this model):
   ``implicitfast``.
 - bodies ``seg1`` .. ``segN`` (N = ``sim.bodies``), joints ``hinge1`` .. ``hingeN`` about z;
   ``hinge1`` is the root (hub to seg1, at x = 0), ``hinge{j}`` sits at node j-1. Node positions
-  ``x_0 = 0 < ... < x_N = L``; every patch edge is a node (``chain.layout = "nodes"``, the
-  default) or the midpoint of a segment (``"midpoints"``: each hinge then stands wholly inside
-  or wholly outside a patch); see :func:`segment_nodes`.
+  ``x_0 = 0 < ... < x_N = L``; every patch edge is the midpoint of a segment
+  (``chain.layout = "midpoints"``, the default: each hinge stands wholly inside or wholly
+  outside a patch) or a node (``"nodes"``); see :func:`segment_nodes`.
 - tendons and actuators ``pzt1``, ``pzt2``, ... in configuration order. Tendon ``pzt{i}`` is a
   fixed tendon over the hinges of the patch span with coefficients ``w_ij``
   (:func:`patch_weights`): with ``midpoints``, +1 on the hinges inside an interior patch (the
@@ -93,10 +93,10 @@ def segment_nodes(cfg: Config, layout: str | None = None) -> np.ndarray:
 
     ``layout`` (None: ``chain.layout``):
 
-    - ``"nodes"``: every patch edge is a node (the issue's layout; a patch at the free end gets
+    - ``"nodes"``: every patch edge is a node (the issue's first layout; a patch at the free end gets
       at least two segments, so that a hinge lies inside it). The hinges at a patch's edges
       then stand half for bare steel and half for the patch.
-    - ``"midpoints"``: every patch edge strictly inside the link is the MIDPOINT of a segment
+    - ``"midpoints"`` (default): every patch edge strictly inside the link is the MIDPOINT of a segment
       (length ``2a`` centred on it, ``a = min(h/2, half the distance to the neighbouring edge,
       to 0 or to L)``, h = L/N). A hinge stands for the beam between the midpoints of its two
       segments (:func:`hinge_regions`), so every hinge is wholly inside or wholly outside a

@@ -30,6 +30,7 @@ from flexsim.section import bare_section  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 BODIES = (10, 20, 40, 80)
+FE_MODES = (10, 40, 80)  # modal truncations shown beside the chain (fixed, not sim.fe_modes)
 N_MODES = 6
 
 
@@ -54,7 +55,8 @@ def table() -> str:
             "| analytic, uniform bare beam (rad/s) | " + " | ".join(f"{w:.4f}" for w in uni) + " |",
             f"| FE, {fe.assemble(cfg).mesh.n_elements} Hermite elements (rad/s) | "
             + " | ".join(f"{w:.4f}" for w in fe_w) + " |"]
-    for layout, n in [("nodes", n) for n in BODIES] + [("midpoints", 20)]:
+    other = "nodes" if cfg.chain.layout == "midpoints" else "midpoints"
+    for layout, n in [(cfg.chain.layout, n) for n in BODIES] + [(other, cfg.sim.bodies)]:
         c = _cfg(f"sim.bodies={n}", f'chain.layout="{layout}"')
         for tuned in (False, True):
             w = chain.chain_frequencies(c, N_MODES, tuned=tuned)
@@ -62,9 +64,9 @@ def table() -> str:
             label = f"chain `{layout}` N = {n}, " + (f"tuned ({k} modes)" if tuned else "untuned")
             rows.append(f"| {label}: chain/FE - 1 (%) | "
                         + " | ".join(_pct(a / b - 1) for a, b in zip(w, fe_w)) + " |")
-    return ("Clamped link, hub locked, default patches. Chain frequencies from MuJoCo's mass "
-            "matrix and joint stiffness (`flexsim modes --model both`); made by "
-            "`scripts/chain_table.py`.\n\n" + "\n".join(rows))
+    return ("Clamped link, hub locked, default patches; `chain.layout` in backquotes. Chain "
+            "frequencies from MuJoCo's mass matrix and joint stiffness (`flexsim modes --model "
+            "both`); made by `scripts/chain_table.py`.\n\n" + "\n".join(rows))
 
 
 def damping() -> str:
@@ -87,10 +89,11 @@ def damping() -> str:
                             + " | ".join(f"{100 * (x / y - 1):+.1f}%" for x, y in zip(a, ref[law]))
                             + " |")
         c = _cfg(*over)
-        _, trunc = crosscheck.feedback_comparison(c, 3, fe_modes=c.sim.fe_modes)
-        rows.append(f"| {law} | FE on its first {c.sim.fe_modes} clamped modes (`sim.fe_modes`) | "
-                    + " | ".join(f"{100 * (x / y - 1):+.1f}%" for x, y in zip(trunc, ref[law]))
-                    + " |")
+        for n_fe in FE_MODES:
+            _, trunc = crosscheck.feedback_comparison(c, 3, fe_modes=n_fe)
+            rows.append(f"| {law} | FE on its first {n_fe} clamped modes (as with `sim.fe_modes`)"
+                        " | " + " | ".join(f"{100 * (x / y - 1):+.1f}%"
+                                           for x, y in zip(trunc, ref[law])) + " |")
     head = "; ".join(f"{law}: " + ", ".join(f"a_{k + 1} = {v:.5f}" for k, v in enumerate(r))
                      for law, r in ref.items())
     return ("Decay rates a_k (1/s) of modes 1-3, hub locked, Table 4.2's gains (A-type: k_L = 0), "

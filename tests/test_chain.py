@@ -24,6 +24,7 @@ def locked():
 
 
 MIDPOINTS = 'chain.layout="midpoints"'
+NODES = 'chain.layout="nodes"'
 
 
 @pytest.mark.parametrize("bodies", [10, 20, 33, 60])
@@ -84,8 +85,7 @@ def test_bar_chain_of_a_uniform_beam_is_ei_over_l_with_a_2ei_over_l_root():
 
 def test_series_average_across_a_patch_edge_node():
     # "nodes" layout, 20 bodies: the edge hinge's region is half bare, half covered.
-    cfg = DEFAULT
-    assert cfg.chain.layout == "nodes"
+    cfg = config.load(overrides=['chain.layout="nodes"'])
     nodes = chain.segment_nodes(cfg)
     k = chain.bar_chain_stiffness(cfg, nodes)
     ei_b, ei_p = bare_section(cfg).ei_nm2, patch_section(cfg).ei_nm2
@@ -190,8 +190,8 @@ def test_chain_converges_to_the_analytic_beam_as_bodies_grow():
 
 @pytest.mark.parametrize("overrides", [[], ["chain.tuned=false"], ["sim.bodies=37"],
                                        ["patches=[{start_m=0.95}]"], ["pzt.faces=1"],
-                                       [MIDPOINTS], [MIDPOINTS, "patches=[{start_m=0.95}]"],
-                                       [MIDPOINTS, "sim.bodies=37"]])
+                                       [NODES], [NODES, "patches=[{start_m=0.95}]"],
+                                       [NODES, "sim.bodies=37"]])
 def test_static_tip_deflection_and_slope_per_volt_match_fe(overrides):
     # Done-when: within 1% per patch. By construction (patch_weights) the chain reproduces the
     # FE curvature integral exactly; what is left is the FE solve (cond(K) ~ 3e9, so ~1e-6)

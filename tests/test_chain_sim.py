@@ -121,10 +121,10 @@ def _fe_a_type():
 def test_a_type_damping_of_the_chain_matches_fe_damped_modes():
     # Frequency domain: eigenvalues of MuJoCo's one-step map (mjd_transitionFD) with the A-type
     # actuator velocity terms, lambda = log(mu) / h, beside the FE damped modes (2.49)-(2.51,
-    # dissipative sign). With every patch edge mid-segment (chain.layout = "midpoints") the chain
-    # measured -0.07%, +2.4%, +3.5% on the decay rates of modes 1-3: bounds 1%, 5%, 7% (about
-    # twice that; the bar chain's shape error grows with the mode number). With nodes on the
-    # patch edges (the default "nodes") it is off by +23%, +437%, +1265%: the layout matters.
+    # dissipative sign). With every patch edge mid-segment (chain.layout = "midpoints", the
+    # default) the chain measured -0.07%, +2.4%, +3.5% on the decay rates of modes 1-3: bounds
+    # 1%, 5%, 7% (about twice that; the chain's shape error grows with the mode). With nodes on the
+    # patch edges ("nodes") it is off by +23%, +437%, +1229%: the layout matters.
     mid = chain.chain_params(DEFAULT, layout="midpoints")
     chain_a, fe_a = crosscheck.a_type_comparison(DEFAULT, params=mid)
     assert np.all(np.abs(chain_a / fe_a - 1) < [0.01, 0.05, 0.07]), chain_a / fe_a - 1
