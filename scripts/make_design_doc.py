@@ -275,8 +275,7 @@ def write(cfg, dm, strict, positions, best, any_rise, rise_max, tm, tstrict, th_
       "model, beside its round-off (the same layout with k_L = 0, where (2.44) makes the exact "
       "answer <= 0):")
     for label, d in (("Table 4.2", td0), ("joint", jd)):
-        noise = max(d.full_roundoff, 0.0)
-        if d.full_max_real > 2 * noise:
+        if d.full_grows:
             w(f"- {label}: **an eigenvalue of the full model grows**, real part "
               f"{d.full_max_real:.2e} 1/s at {d.full_max_real_freq:.0f} rad/s "
               f"({d.full_max_real_freq / (2 * np.pi):.0f} Hz), above round-off (k_L = 0 gives "
@@ -286,11 +285,14 @@ def write(cfg, dm, strict, positions, best, any_rise, rise_max, tm, tstrict, th_
               "the discretisation captures' does not look and where sensing and actuation "
               "bandwidths (100 Hz loop in the experiment) end; an L-type gain can excite it. "
               "Its e-folding time is "
-              f"{1 / d.full_max_real:.0f} s. Not constrained by the optimiser (one full solve "
-              "costs ~0.3 s); reported here as a limitation.")
+              f"{1 / d.full_max_real:.0f} s." + (" None of the optimiser's best "
+              f"{joint.FULL_CHECKS} reduced-feasible designs passed the full check; this is the "
+              "best found, reported with the limitation." if label == "joint" else ""))
         else:
-            w(f"- {label}: largest real part {d.full_max_real:.1e} 1/s, within twice the round-off "
-              f"({d.full_roundoff:.1e}): no growth shown beyond round-off.")
+            w(f"- {label}: largest real part {d.full_max_real:.1e} 1/s, below the round-off floor "
+              f"(max(2 x {d.full_roundoff:.1e}, {joint.FULL_PENCIL_NOISE_1_S:g})): no growth "
+              "beyond round-off." + (" The optimiser returns the best design that passes this "
+              "check on the full pencil." if label == "joint" else ""))
     w("Time domain: `flexsim.simulate` on the FE model, composite law, hub PD, "
       f"{tdom['joint']['duration_s']:g} s window; settling is the first time after which the tip "
       "stays in the 1 mm band.\n")

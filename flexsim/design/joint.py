@@ -19,7 +19,9 @@ error and the static residual's response to the hub load are neglected (both fee
 The search is Nelder-Mead on the nine numbers (three starts in m, rounded to 1 mm, six gains scaled by
 ``gain_max``), from the configuration's own layout (Table 4.2 by default) and from the best
 single-patch designs of modes 1-3 found on the map; infeasible points get a penalty that grows
-with the violation so the simplex is led back.
+with the violation so the simplex is led back. The reduced model sees modes up to omega_(m+1)
+only, so the best reduced-feasible designs are re-checked on the full FE pencil (every mode of
+the mesh), and the best one with no growing eigenvalue there is returned.
 """
 
 from __future__ import annotations
@@ -38,6 +40,10 @@ from . import maps
 
 VOLTAGE_STEP_S = 2e-3
 POSITION_STEP_M = 1e-3
+FULL_CHECKS = 25
+# Round-off floor of the full FE pencil's real parts (|lambda|max ~ 1e9 at these gains): with
+# k_L = 0, where the exact answer is <= 0, +1.2e-4 1/s was seen on the Table 4.2 layout; twice that.
+FULL_PENCIL_NOISE_1_S = 2.5e-4
 
 
 @dataclass(frozen=True)
@@ -78,6 +84,14 @@ class JointDesign:
         return bool(np.all(self.b < (1.0 + self.chatter_tol) * self.omega))
 
     @property
+    def full_grows(self) -> bool | None:
+        """Whether the full FE pencil has an eigenvalue growing beyond its round-off (None when
+        not checked): real part above twice the k_L = 0 value and above FULL_PENCIL_NOISE_1_S."""
+        if self.full_max_real is None:
+            return None
+        return self.full_max_real > max(2.0 * self.full_roundoff, FULL_PENCIL_NOISE_1_S)
+
+    @property
     def within_voltage(self) -> bool:
         return bool(np.all(self.peak_voltage_v <= self.max_voltage_v))
 
@@ -100,7 +114,7 @@ class JointDesign:
             "within_voltage": self.within_voltage, "feasible": self.feasible,
             "chatter_tol": self.chatter_tol, "band_max_real": self.band_max_real,
             "full_max_real": self.full_max_real, "full_roundoff": self.full_roundoff,
-            "full_max_real_freq": self.full_max_real_freq,
+            "full_max_real_freq": self.full_max_real_freq, "full_grows": self.full_grows,
         }
 
 
@@ -208,11 +222,15 @@ def optimise(cfg: Config, starts: list[tuple], gain_max: float = 1e4, n_modes: i
              progress=None) -> tuple[JointDesign, int]:
     """Best design found by Nelder-Mead from each of ``starts`` ((starts_m, k_L, k_A) triples of
     length-p sequences). Returns the best feasible design (or the least infeasible one) and the
-    number of evaluations. ``progress``: optional callable invoked once per evaluation."""
+    number of evaluations. The design returned is the best that is feasible in the reduced model
+    and whose full FE pencil shows no growth beyond round-off (``full_grows`` False), if one of
+    the ``FULL_CHECKS`` best feasible ones is; otherwise the best found, judged by the full check.
+    ``progress``: optional callable invoked once per evaluation."""
     p = len(starts[0][0])
     last = cfg.beam.length_m - cfg.pzt.length_m
     count = 0
     best, best_val = None, np.inf
+    feasible = []   # (value, design) of every design feasible in the reduced model
 
     def unpack(x):
         # Starts on a 1 mm grid: no bonding is finer, and a gap of a few micrometres between
@@ -239,11 +257,29 @@ def optimise(cfg: Config, starts: list[tuple], gain_max: float = 1e4, n_modes: i
             val = _penalised(d)
         if val < best_val:
             best, best_val = d, val
+        if d.feasible:
+            feasible.append((val, d))
         return val
 
     with threadpool_limits(1):   # tiny LAPACK problems: see maps.design_map
         for s0, kl0, ka0 in starts:
             _search(fun, s0, kl0, ka0, p, gain_max, max_evals)
+        # The reduced model sees modes up to omega_(m+1) only; an L-type gain can make a
+        # mesh-scale mode of the full model grow. Take the best reduced-feasible design that
+        # the full pencil also passes (at most FULL_CHECKS solves, ~0.2 s each).
+        feasible.sort(key=lambda c: c[0])
+        seen = set()
+        for _, d in feasible:
+            key = (tuple(d.starts_m), tuple(np.round(d.k_L, 6)), tuple(np.round(d.k_A, 6)))
+            if key in seen:
+                continue
+            seen.add(key)
+            full = evaluate(cfg, d.starts_m, d.k_L, d.k_A, n_modes, retained, chatter_tol,
+                            full_check=True)
+            if not full.full_grows:
+                return full, count
+            if len(seen) >= FULL_CHECKS:
+                break
         if best is not None:
             best = evaluate(cfg, best.starts_m, best.k_L, best.k_A, n_modes, retained,
                             chatter_tol, full_check=True)
