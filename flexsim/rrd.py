@@ -11,6 +11,8 @@ timeline ``t`` (a duration, s):
   its voltage (blue -V_max .. grey 0 .. red +V_max);
 - ``world/{label}/{model}/hub``: a spoke showing the hub angle; ``.../tip_trail``: the tip's
   path over the last :data:`TRAIL_S` s;
+- cases (labels) are stacked :data:`CASE_SPACING_M` apart along the hub axis (z); the models
+  of one case overlay each other;
 - ``hub_frame_x{M}/{label}/{model}/beam``: the same shape in the hub frame with the
   deflection magnified :data:`MAGNIFY` times (deflections are about 1 % of the length);
 - ``series/{quantity}/{run}``: Scalars at :data:`SERIES_RATE_HZ` for every quantity of
@@ -27,6 +29,7 @@ from __future__ import annotations
 import numpy as np
 
 MAGNIFY = 20.0
+CASE_SPACING_M = 0.15  # cases stacked along the hub axis; a case's models overlay each other
 SERIES_RATE_HZ = 200.0
 TRAIL_S = 2.0
 MODEL_RGBA = {"mujoco": (150, 150, 160, 255), "fe": (60, 120, 230, 255)}
@@ -59,8 +62,9 @@ def _patch_strips(nodes_hub: np.ndarray, spans) -> list[np.ndarray]:
     return [np.nonzero((x0 >= s - 1e-9) & (x0 <= e + 1e-9))[0] for s, e in spans]
 
 
-def log_run(rec, res, v_max: float) -> None:
-    """Log one :class:`flexsim.simulate.Result` into the recording ``rec``."""
+def log_run(rec, res, v_max: float, z_m: float = 0.0) -> None:
+    """Log one :class:`flexsim.simulate.Result` into the recording ``rec``; its 3D drawings are
+    lifted by ``z_m`` along the hub axis (so that several cases stack instead of overlapping)."""
     import rerun as rr
 
     name = run_name(res)
@@ -70,6 +74,7 @@ def log_run(rec, res, v_max: float) -> None:
     nodes = np.asarray(res.frame_nodes_hub_m, float)
     theta = np.interp(ft, res.t_s, res.hub_angle_rad)
     world = _world(nodes, theta)
+    world[..., 2] += z_m
     times = [rr.TimeColumn("t", duration=ft)]
     base = f"world/{res.label}/{res.model}"
     color = MODEL_RGBA.get(res.model, (200, 200, 200, 255))
@@ -85,8 +90,9 @@ def log_run(rec, res, v_max: float) -> None:
                         columns=rr.LineStrips3D.columns(
                             strips=strips, radii=[0.006] * len(strips), colors=cols
                         ).partition([len(idx)] * len(ft)))
-    spoke = np.stack([np.zeros((len(ft), 3)),
-                      np.stack([0.06 * np.cos(theta), 0.06 * np.sin(theta), 0 * theta], 1)], 1)
+    spoke = np.stack([np.stack([0 * theta, 0 * theta, 0 * theta + z_m], 1),
+                      np.stack([0.06 * np.cos(theta), 0.06 * np.sin(theta), 0 * theta + z_m], 1)],
+                     1)
     rr.send_columns(f"{base}/hub", indexes=times, recording=rec,
                     columns=rr.LineStrips3D.columns(strips=list(spoke), radii=[0.01] * len(ft),
                                                     colors=[(60, 70, 90, 255)] * len(ft)))
@@ -99,7 +105,7 @@ def log_run(rec, res, v_max: float) -> None:
                                                     colors=[(230, 60, 60, 255)] * len(ft)))
     mag = nodes.copy()
     mag[..., 1] *= MAGNIFY
-    mag3 = np.concatenate([mag, np.zeros(mag.shape[:-1] + (1,))], axis=-1)
+    mag3 = np.concatenate([mag, np.full(mag.shape[:-1] + (1,), z_m)], axis=-1)
     rr.send_columns(f"hub_frame_x{MAGNIFY:g}/{res.label}/{res.model}/beam", indexes=times,
                     recording=rec,
                     columns=rr.LineStrips3D.columns(strips=list(mag3), radii=[0.002] * len(ft),
@@ -177,8 +183,9 @@ def write_rrd(path, results, cfg, recording_id: str | None = None) -> None:
     rec.save(str(path), default_blueprint=blueprint(results))
     rr.log("description", rr.TextDocument(_description(results, cfg), media_type="text/markdown"),
            static=True, recording=rec)
+    levels = {label: k for k, label in enumerate(dict.fromkeys(r.label for r in results))}
     for res in results:
-        log_run(rec, res, cfg.pzt.max_voltage_v)
+        log_run(rec, res, cfg.pzt.max_voltage_v, z_m=CASE_SPACING_M * levels[res.label])
     rec.flush()
     rec.disconnect()
 
