@@ -119,11 +119,28 @@ def facts() -> str:
                   f" by {100 * (ratio.min() - 1):+.1f}% .. {100 * (ratio.max() - 1):+.1f}%, "
                   f"{int(frozen.sum())} hinges wholly inside patches kept; residual "
                   f"{np.max(np.abs(tuned.tune_residual)):.1e}"]
+        lines.append(f"- `{layout}`: " + _tendon_facts(cfg, tuned))
+        tip = _cfg(f'chain.layout="{layout}"', "patches=[{start_m=0.95}]")
+        lines.append(f"- `{layout}`, a single patch at the free end: "
+                     + _tendon_facts(tip, chain.chain_params(tip)))
         for name, t in (("untuned", False), ("tuned", True)):
             c, f = crosscheck.free_hub_frequencies(cfg, 4, tuned=t)
             lines.append(f"- `{layout}`, hub free (no PD), {name}: flexible modes 1-4 chain/FE - 1"
                          " = " + ", ".join(f"{100 * (a / b - 1):+.2f}%" for a, b in zip(c, f)))
     return "Made by `scripts/chain_table.py`.\n\n" + "\n".join(lines)
+
+
+def _tendon_facts(cfg, par) -> str:
+    """Tendon weights of patch 1 and its local compliance sum_j w_j^2 / k_j (the tendon's static
+    stretch per unit tendon force) relative to the FE patch's l_p / EI_p."""
+    from flexsim.section import patch_section
+
+    w = par.patch_weights[0]
+    on = np.nonzero(w)[0]
+    local = np.sum(w[on] ** 2 / par.stiffness_nm_per_rad[on])
+    fe_local = cfg.pzt.length_m / patch_section(cfg).ei_nm2
+    return (f"patch 1 tendon weights {', '.join(f'{x:.3f}' for x in w[on])}; its local "
+            f"compliance is {local / fe_local:.2f} of the FE patch's")
 
 
 def _energy_run(integrator: str, h: float, seconds: float = 20.0, a_type: bool = False):
@@ -172,7 +189,8 @@ def integrators() -> str:
     bound = _energy_bound(cfg)
     return (f"Default chain (N = {cfg.sim.bodies}, tuned): omega_max = {w_max:.0f} rad/s "
             f"(hub locked), so explicit joint springs need h < 2/omega_max = "
-            f"{2 / w_max * 1e3:.2f} ms. 20 s from a 2 cm static tip deflection. Step times are "
+            f"{2 / w_max * 1e3:.2f} ms, {2 / w_max / cfg.sim.timestep_s:.1f} times the default "
+            "step. 20 s from a 2 cm static tip deflection. Step times are "
             "wall clock on the machine that ran `scripts/chain_table.py` (indicative only). "
             f"Symplectic bound on max abs(E/E0 - 1) for the undamped run at h = "
             f"{cfg.sim.timestep_s:g} s: sum_k s_k h omega_k = {bound:.2e}.\n\n"
