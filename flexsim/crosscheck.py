@@ -181,13 +181,11 @@ def damped_eigenvalues(model, n_modes: int, eps: float = 1e-6) -> np.ndarray:
     return lam[np.argsort(lam.imag)][:n_modes]
 
 
-def feedback_comparison(cfg, n_modes: int = 3, params=None, fe_modes: int | None = None):
-    """Decay rates (1/s) of modes 1..n under the configuration's composite gains (k_L and k_A),
-    hub locked, linear: ``(chain, fe)``. Chain: MuJoCo's mass matrix and joint stiffness with
-    ``C = c W^T (K_L L + K_A W)`` (W: tendon weights, L: :func:`flexsim.chain.l_lever_arms`);
-    FE: (2.49)-(2.51), on all DOFs, or projected on its first ``fe_modes`` clamped modes (the
-    basis of a modal time-domain model) when given."""
-    from . import eigen, fe
+def chain_feedback_rates(cfg, n_modes: int = 3, params=None) -> np.ndarray:
+    """Decay rates (1/s) of the chain's modes 1..n under the configuration's composite gains,
+    hub locked, linear: MuJoCo's mass matrix and joint stiffness with
+    ``C = c W^T (K_L L + K_A W)`` (W: tendon weights, L: :func:`flexsim.chain.l_lever_arms`)."""
+    from . import eigen
     from .chain import build_model, l_lever_arms
 
     model, info = build_model(cfg, None, locked_hub=True, params=params)
@@ -200,30 +198,44 @@ def feedback_comparison(cfg, n_modes: int = 3, params=None, fe_modes: int | None
     W = info.params.patch_weights
     Lm = l_lever_arms(cfg, info.params.nodes_m)
     C = info.moment_constant_nm_per_v * W.T @ (k_l[:, None] * Lm + k_a[:, None] * W)
-    chain_a = eigen.damped_modes(M, C, np.diag(model.jnt_stiffness), n_modes).a
-    m = fe.assemble(cfg)
-    Mf, Cf, Kf = m.M, m.feedback_damping(k_l, k_a), m.K
-    if fe_modes is not None:
-        _, phi = eigen.natural_frequencies(Mf, Kf, fe_modes)
-        Mf, Cf, Kf = phi.T @ Mf @ phi, phi.T @ Cf @ phi, phi.T @ Kf @ phi
-    return chain_a, eigen.damped_modes(Mf, Cf, Kf, n_modes).a
+    return eigen.damped_modes(M, C, np.diag(model.jnt_stiffness), n_modes).a
 
 
-def a_type_comparison(cfg, n_modes: int = 3, params=None):
-    """Decay rates (1/s) of modes 1..n under the configuration's A-type gains (k_L set to 0):
-    ``(chain, fe)``, the chain's from :func:`damped_eigenvalues` with ``biasprm[2] = -k_A / c``
-    (hub locked), the FE's from :func:`flexsim.eigen.damped_modes` (2.49)-(2.51)."""
-    from . import eigen, fe
+def chain_a_type_rates(cfg, n_modes: int = 3, params=None) -> np.ndarray:
+    """Decay rates (1/s) of the chain's modes 1..n under the configuration's k_A (k_L ignored),
+    hub locked, through MuJoCo's actuator path: ``biasprm[2] = -k_A / c`` and the FD
+    linearisation of one step (:func:`damped_eigenvalues`)."""
     from .chain import ChainSignals, build_model
 
     model, info = build_model(cfg, None, locked_hub=True, params=params)
     ids = ChainSignals(model).pzt_actuator_ids
     k_a = np.array([p.k_A for p in cfg.patches])
     model.actuator_biasprm[ids, 2] = -k_a / info.moment_constant_nm_per_v
-    chain_a = damped_eigenvalues(model, n_modes).real
+    return damped_eigenvalues(model, n_modes).real
+
+
+def fe_feedback_rates(cfg, n_modes: int = 3, fe_modes: int | None = None,
+                      a_type_only: bool = False) -> np.ndarray:
+    """Decay rates (1/s) of the FE model's modes 1..n under the configuration's gains (k_L set
+    to 0 with ``a_type_only``), (2.49)-(2.51) on all DOFs, or projected on the first
+    ``fe_modes`` clamped modes (the basis of a modal time-domain model)."""
+    from . import eigen, fe
+
+    k_l = np.array([0.0 if a_type_only else p.k_L for p in cfg.patches])
+    k_a = np.array([p.k_A for p in cfg.patches])
     m = fe.assemble(cfg)
-    ref = eigen.damped_modes(m.M, m.feedback_damping(np.zeros_like(k_a), k_a), m.K, n_modes)
-    return chain_a, ref.a
+    Mf, Cf, Kf = m.M, m.feedback_damping(k_l, k_a), m.K
+    if fe_modes is not None:
+        _, phi = eigen.natural_frequencies(Mf, Kf, fe_modes)
+        Mf, Cf, Kf = phi.T @ Mf @ phi, phi.T @ Cf @ phi, phi.T @ Kf @ phi
+    return eigen.damped_modes(Mf, Cf, Kf, n_modes).a
+
+
+def a_type_comparison(cfg, n_modes: int = 3, params=None):
+    """``(chain, fe)`` decay rates of modes 1..n under the configuration's k_A alone
+    (:func:`chain_a_type_rates`, :func:`fe_feedback_rates`)."""
+    return (chain_a_type_rates(cfg, n_modes, params),
+            fe_feedback_rates(cfg, n_modes, a_type_only=True))
 
 
 def free_hub_frequencies(cfg, n_modes: int = 4, tuned: bool | None = None):

@@ -75,25 +75,25 @@ def damping() -> str:
     cfg = _cfg()
     rows = ["| feedback | model | a_1 vs FE | a_2 | a_3 |", "|---|---|---:|---:|---:|"]
     ref = {}
-    for law, over in (("A-type", ["patches.0.k_L=0.0", "patches.1.k_L=0.0", "patches.2.k_L=0.0"]),
-                      ("composite", [])):
+
+    def row(law, name, a):
+        rows.append(f"| {law} | {name} | "
+                    + " | ".join(f"{100 * (x / y - 1):+.1f}%" for x, y in zip(a, ref[law])) + " |")
+
+    for law in ("A-type", "composite"):
+        a_only = law == "A-type"
+        ref[law] = crosscheck.fe_feedback_rates(cfg, 3, a_type_only=a_only)
         for layout in ("nodes", "midpoints"):
             for n in (20, 40):
-                c = _cfg(f"sim.bodies={n}", *over)
+                c = _cfg(f"sim.bodies={n}")
                 par = chain.chain_params(c, layout=layout)
-                if law == "A-type":  # through MuJoCo's actuator path (FD linearisation)
-                    a, ref[law] = crosscheck.a_type_comparison(c, 3, par)
-                else:
-                    a, ref[law] = crosscheck.feedback_comparison(c, 3, par)
-                rows.append(f"| {law} | chain `{layout}`, N = {n} | "
-                            + " | ".join(f"{100 * (x / y - 1):+.1f}%" for x, y in zip(a, ref[law]))
-                            + " |")
-        c = _cfg(*over)
+                # A-type through MuJoCo's actuator path (FD linearisation); composite linear.
+                a = (crosscheck.chain_a_type_rates(c, 3, par) if a_only
+                     else crosscheck.chain_feedback_rates(c, 3, par))
+                row(law, f"chain `{layout}`, N = {n}", a)
         for n_fe in FE_MODES:
-            _, trunc = crosscheck.feedback_comparison(c, 3, fe_modes=n_fe)
-            rows.append(f"| {law} | FE on its first {n_fe} clamped modes (as with `sim.fe_modes`)"
-                        " | " + " | ".join(f"{100 * (x / y - 1):+.1f}%"
-                                           for x, y in zip(trunc, ref[law])) + " |")
+            row(law, f"FE on its first {n_fe} clamped modes (as with `sim.fe_modes`)",
+                crosscheck.fe_feedback_rates(cfg, 3, fe_modes=n_fe, a_type_only=a_only))
     head = "; ".join(f"{law}: " + ", ".join(f"a_{k + 1} = {v:.5f}" for k, v in enumerate(r))
                      for law, r in ref.items())
     return ("Decay rates a_k (1/s) of modes 1-3, hub locked, Table 4.2's gains (A-type: k_L = 0), "
