@@ -262,7 +262,7 @@ def write(cfg, dm, strict, positions, best, any_rise, rise_max, tm, tstrict, th_
       "the Table 4.2 layout and from the map's best single-patch designs of modes 1, 2, 3 "
       f"({entry['evaluations']} evaluations).\n")
     w("| design | starts (k_L, k_A) | a_1, a_2, a_3 1/s | max(a_1..a_3) | largest b/omega rise % | "
-      "peak V (estimate) | full-pencil max Re / round-off 1/s | feasible | tip RMS after slew mm "
+      "peak V (estimate) | full-check max Re / round-off 1/s | feasible | tip RMS after slew mm "
       "(FE sim) | settling s (FE sim) | peak V (FE sim) |")
     w("|---|---|---|---|---|---|---|---|---|---|---|")
     w(design_row("Table 4.2", td0, tdom["Table 4.2"]))
@@ -271,28 +271,24 @@ def write(cfg, dm, strict, positions, best, any_rise, rise_max, tm, tstrict, th_
     w(f"\nThe joint design's slowest mode decays {imp:.2f} times as fast as with the Table 4.2 "
       "layout and gains on the same model. The peak voltages are a few volts: the 12 s slew is "
       "slow, so the voltage limit does not bind at any gain in [0, 1e4].")
-    w("The full-pencil column is the largest real part over all eigenvalues of the unreduced FE "
-      "model, beside its round-off (the same layout with k_L = 0, where (2.44) makes the exact "
-      "answer <= 0):")
+    w("The full-check column is the largest real part over all eigenvalues of the unreduced FE "
+      "model (all 2n modal states), beside its round-off (the same layout with k_L = 0, where "
+      "(2.44) makes the exact answer <= 0). The optimiser treats growth there as infeasible:")
     for label, d in (("Table 4.2", td0), ("joint", jd)):
         if d.full_grows:
             w(f"- {label}: **an eigenvalue of the full model grows**, real part "
               f"{d.full_max_real:.2e} 1/s at {d.full_max_real_freq:.0f} rad/s "
               f"({d.full_max_real_freq / (2 * np.pi):.0f} Hz), above round-off (k_L = 0 gives "
-              f"{d.full_roundoff:.1e}). It is "
-              "far above the judged modes (mode 10 ~ 490 rad/s) and the reduced model's band, at "
-              "the mesh scale (wavelength of a few elements), where the thesis's rule 'only modes "
-              "the discretisation captures' does not look and where sensing and actuation "
-              "bandwidths (100 Hz loop in the experiment) end; an L-type gain can excite it. "
-              "Its e-folding time is "
-              f"{1 / d.full_max_real:.0f} s." + (" None of the optimiser's best "
-              f"{joint.FULL_CHECKS} reduced-feasible designs passed the full check; this is the "
-              "best found, reported with the limitation." if label == "joint" else ""))
+              f"{d.full_roundoff:.1e}); e-folding time {1 / d.full_max_real:.0f} s. It is far "
+              "above the judged modes (mode 10 ~ 490 rad/s) and the reduced model's band, where "
+              "the thesis's rule 'only modes the discretisation captures' does not look.")
         else:
-            w(f"- {label}: largest real part {d.full_max_real:.1e} 1/s, below the round-off floor "
-              f"(max(2 x {d.full_roundoff:.1e}, {joint.FULL_PENCIL_NOISE_1_S:g})): no growth "
-              "beyond round-off." + (" The optimiser returns the best design that passes this "
-              "check on the full pencil." if label == "joint" else ""))
+            w(f"- {label}: largest real part {d.full_max_real:.1e} 1/s at "
+              f"{d.full_max_real_freq:.0f} rad/s, below the round-off floor (max(2 x "
+              f"{d.full_roundoff:.1e}, {joint.FULL_NOISE_1_S:g})): no growing mode.")
+    w("During the search, designs near the hub with large k_L made a mesh-scale mode near "
+      "13 000 rad/s (2.1 kHz) grow slowly (e-folding ~300 s): the L-type term's sign follows the "
+      "mode's curvature across the patch, and the reduced model cannot see that mode.")
     w("Time domain: `flexsim.simulate` on the FE model, composite law, hub PD, "
       f"{tdom['joint']['duration_s']:g} s window; settling is the first time after which the tip "
       "stays in the 1 mm band.\n")

@@ -83,3 +83,23 @@ def test_seven_element_study_is_exact_on_its_14_dof_model():
     for (element, ctl), r in rows.items():
         if ctl == "A-type":
             assert r["seven_element"]["a1"] <= maps.ROUNDOFF_RAD_S
+
+
+def test_full_check_finds_the_growing_mesh_mode_the_pencil_finds():
+    # A layout the search met: large k_L near the hub makes a mode near 13 000 rad/s grow. The
+    # full check (modal states, all modes) and the first-order pencil of eigen.state_matrices
+    # are two solvers of the same problem; the pencil's round-off is ~1e-4 1/s (|lambda|max ~
+    # 1e9), so they must agree to 1e-4 on a growth of 3e-3.
+    import scipy.linalg
+
+    s, kl, ka = [0.020, 0.590, 0.926], [9679.0, 10000.0, 8375.0], [10000.0, 1653.0, 718.0]
+    d = joint.evaluate(CFG, s, kl, ka, full_check=True, voltage=False)
+    assert d.full_grows and 1e4 < d.full_max_real_freq < 2e4
+    model = fe.assemble(CFG.with_patches(d.patches()))
+    K1, K2 = eigen.state_matrices(model.M, model.feedback_damping(kl, ka), model.K)
+    lam = scipy.linalg.eigvals(K2, K1)
+    assert lam[np.isfinite(lam)].real.max() == pytest.approx(d.full_max_real, abs=1e-4)
+    assert not d.feasible
+    # Table 4.2 has no growing mode; with k_L = 0 the exact answer is <= 0 (2.44).
+    d0 = joint.evaluate(CFG, *TABLE_4_2, full_check=True, voltage=False)
+    assert d0.full_grows is False and d0.full_roundoff < joint.FULL_NOISE_1_S

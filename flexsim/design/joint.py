@@ -20,8 +20,8 @@ The search is Nelder-Mead on the nine numbers (three starts in m, rounded to 1 m
 ``gain_max``), from the configuration's own layout (Table 4.2 by default) and from the best
 single-patch designs of modes 1-3 found on the map; infeasible points get a penalty that grows
 with the violation so the simplex is led back. The reduced model sees modes up to omega_(m+1)
-only, so the best reduced-feasible designs are re-checked on the full FE pencil (every mode of
-the mesh), and the best one with no growing eigenvalue there is returned.
+only, so every candidate that would improve on the best so far is also checked on every mode
+of the FE model (~50 ms), and a growing one is penalised like any other violation.
 """
 
 from __future__ import annotations
@@ -29,22 +29,19 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg
 from scipy.optimize import minimize
 from scipy.signal import lfilter
 from threadpoolctl import threadpool_limits
 
-from .. import eigen, fe, maneuver
+from .. import fe, maneuver
 from ..config import Config, Patch
 from . import maps
 
 VOLTAGE_STEP_S = 2e-3
 POSITION_STEP_M = 1e-3
-FULL_CHECKS = 25
-# Round-off floor of the full FE pencil's real parts (|lambda|max ~ 1e9 at these gains): with
-# k_L = 0, where the exact answer is <= 0, +1.2e-4 1/s was seen on the Table 4.2 layout; twice that.
-FULL_PENCIL_NOISE_1_S = 2.5e-4
-
+# Round-off floor of the full check's real parts: with k_L = 0, where the exact answer is <= 0,
+# values up to +7.5e-12 1/s were seen (Table 4.2 layout and gains; state matrix norm ~6e8); 1e-8.
+FULL_NOISE_1_S = 1e-8
 
 @dataclass(frozen=True)
 class JointDesign:
@@ -61,8 +58,8 @@ class JointDesign:
     max_voltage_v: float
     chatter_tol: float
     band_max_real: float = -np.inf       # largest real part of every reduced-model eigenvalue
-    full_max_real: float | None = None   # the same over the full FE pencil (final designs only)
-    # The full pencil's round-off on this layout: its largest real part with the L gains zeroed,
+    full_max_real: float | None = None   # the same over every mode of the FE model
+    # The full check's round-off on this layout: its largest real part with the L gains zeroed,
     # where (2.44) makes the exact answer <= 0, so any positive value there is round-off.
     full_roundoff: float | None = None
     full_max_real_freq: float | None = None   # |Im lambda| (rad/s) of that eigenvalue
@@ -85,11 +82,12 @@ class JointDesign:
 
     @property
     def full_grows(self) -> bool | None:
-        """Whether the full FE pencil has an eigenvalue growing beyond its round-off (None when
-        not checked): real part above twice the k_L = 0 value and above FULL_PENCIL_NOISE_1_S."""
+        """Whether the full FE model has an eigenvalue growing beyond round-off (None when not
+        checked): real part above twice the k_L = 0 value and above FULL_NOISE_1_S."""
         if self.full_max_real is None:
             return None
-        return self.full_max_real > max(2.0 * self.full_roundoff, FULL_PENCIL_NOISE_1_S)
+        noise = 0.0 if self.full_roundoff is None else 2.0 * self.full_roundoff
+        return self.full_max_real > max(noise, FULL_NOISE_1_S)
 
     @property
     def within_voltage(self) -> bool:
@@ -97,7 +95,8 @@ class JointDesign:
 
     @property
     def feasible(self) -> bool:
-        return self.stable and self.chatter_free and self.within_voltage
+        return (self.stable and self.chatter_free and self.within_voltage
+                and not self.full_grows)
 
     def patches(self) -> list[Patch]:
         return [Patch(start_m=float(s), k_L=float(kl), k_A=float(ka))
@@ -157,14 +156,14 @@ def slew_peak_voltage(cfg: Config, mp: maps.ModalPatches, k_L, k_A,
 
 def evaluate(cfg: Config, starts_m, k_L, k_A, n_modes: int = 10, retained: int = 12,
              chatter_tol: float = 0.0, voltage: bool = True,
-             full_check: bool = False) -> JointDesign:
+             full_check: bool = False, roundoff: bool = True) -> JointDesign:
     """Judge one multi-patch design on ``cfg``'s link (mesh conforming to every patch).
 
     The peak voltage is infinite when the reduced model has a growing eigenvalue (the slew
     response grows without bound). ``full_check``: also the largest real part over every
-    eigenvalue of the full FE pencil (``full_max_real``, the check of the reduction, which sees
-    the modes above its band) and the same with k_L = 0 (``full_roundoff``: exact answer <= 0,
-    so it measures the pencil's round-off; |lambda|max of the pencil ~ 1e9 at these gains)."""
+    eigenvalue of the full FE model (``full_max_real``, the check of the reduction, which sees
+    the modes above its band) and, if ``roundoff``, the same with k_L = 0 (``full_roundoff``:
+    exact answer <= 0, so it measures the round-off)."""
     starts_m = np.asarray(starts_m, float)
     k_L, k_A = np.asarray(k_L, float), np.asarray(k_A, float)
     c = cfg.with_patches([Patch(start_m=float(s), k_L=float(kl), k_A=float(ka))
@@ -182,15 +181,20 @@ def evaluate(cfg: Config, starts_m, k_L, k_A, n_modes: int = 10, retained: int =
         lf = _full_eigenvalues(model, k_L, k_A)
         top = lf[np.argmax(lf.real)]
         full, freq = float(top.real), float(abs(top.imag))
-        noise = float(_full_eigenvalues(model, np.zeros_like(k_L), k_A).real.max())
+        if roundoff:
+            noise = float(_full_eigenvalues(model, np.zeros_like(k_L), k_A).real.max())
     return JointDesign(starts_m, k_L, k_A, t.a[0], t.b[0], mp.omega[:t.a.shape[1]], peak,
                        cfg.pzt.max_voltage_v, chatter_tol, band, full, noise, freq)
 
 
 def _full_eigenvalues(model: fe.FEModel, k_L, k_A) -> np.ndarray:
-    K1, K2 = eigen.state_matrices(model.M, model.feedback_damping(k_L, k_A), model.K)
-    lam = scipy.linalg.eigvals(K2, K1)
-    return lam[np.isfinite(lam)]
+    """Every eigenvalue of the FE model (all 2n modal states, no reduction): the modal state
+    matrix of :func:`maps.state_matrices` with every mode retained. Scaled by omega rather than by
+    the mass matrix, it has ~1e-10 1/s round-off where the first-order pencil of
+    :func:`flexsim.eigen.state_matrices` shows ~1e-4 (|lambda|max ~ 1e9 there)."""
+    mp = maps.modal_patches(model, model.n_dof)
+    A = maps.state_matrices(mp, np.asarray(k_L, float)[None], np.asarray(k_A, float)[None])[0]
+    return np.linalg.eigvals(A)
 
 
 def _layout_violation(cfg: Config, starts: np.ndarray) -> float:
@@ -214,6 +218,8 @@ def _penalised(d: JointDesign) -> float:
     v = d.peak_voltage_v
     if not np.isnan(v).any() and not d.within_voltage:
         pen += 1.0 + min(float(np.max(v / d.max_voltage_v - 1.0)), 10.0)
+    if d.full_grows:
+        pen += 1.0 + 10.0 * d.full_max_real
     return d.slowest_decay + pen
 
 
@@ -222,15 +228,14 @@ def optimise(cfg: Config, starts: list[tuple], gain_max: float = 1e4, n_modes: i
              progress=None) -> tuple[JointDesign, int]:
     """Best design found by Nelder-Mead from each of ``starts`` ((starts_m, k_L, k_A) triples of
     length-p sequences). Returns the best feasible design (or the least infeasible one) and the
-    number of evaluations. The design returned is the best that is feasible in the reduced model
-    and whose full FE pencil shows no growth beyond round-off (``full_grows`` False), if one of
-    the ``FULL_CHECKS`` best feasible ones is; otherwise the best found, judged by the full check.
-    ``progress``: optional callable invoked once per evaluation."""
+    number of evaluations. A design counts as feasible only if, beyond the reduced model's
+    checks, no eigenvalue of the full FE model grows (``full_grows`` False); that check runs on
+    the candidates that would improve on the best so far. ``progress``: optional callable invoked
+    once per evaluation."""
     p = len(starts[0][0])
     last = cfg.beam.length_m - cfg.pzt.length_m
     count = 0
     best, best_val = None, np.inf
-    feasible = []   # (value, design) of every design feasible in the reduced model
 
     def unpack(x):
         # Starts on a 1 mm grid: no bonding is finer, and a gap of a few micrometres between
@@ -252,34 +257,20 @@ def optimise(cfg: Config, starts: list[tuple], gain_max: float = 1e4, n_modes: i
         d = evaluate(cfg, s[order], kl[order], ka[order], n_modes, retained, chatter_tol,
                      voltage=False)
         val = _penalised(d)
-        if val < 0:  # feasible by the eigenvalues: now the voltage, which is dearer
-            d = evaluate(cfg, s[order], kl[order], ka[order], n_modes, retained, chatter_tol)
+        if val < min(best_val, 0.0):
+            # Feasible by the reduced eigenvalues and better than the best so far: now the dearer
+            # checks, the slew voltage and every mode of the FE model (an L-type gain can make a
+            # mesh-scale mode, far above the reduced model's band, grow).
+            d = evaluate(cfg, s[order], kl[order], ka[order], n_modes, retained, chatter_tol,
+                         full_check=True, roundoff=False)
             val = _penalised(d)
         if val < best_val:
             best, best_val = d, val
-        if d.feasible:
-            feasible.append((val, d))
         return val
 
     with threadpool_limits(1):   # tiny LAPACK problems: see maps.design_map
         for s0, kl0, ka0 in starts:
             _search(fun, s0, kl0, ka0, p, gain_max, max_evals)
-        # The reduced model sees modes up to omega_(m+1) only; an L-type gain can make a
-        # mesh-scale mode of the full model grow. Take the best reduced-feasible design that
-        # the full pencil also passes (at most FULL_CHECKS solves, ~0.2 s each).
-        feasible.sort(key=lambda c: c[0])
-        seen = set()
-        for _, d in feasible:
-            key = (tuple(d.starts_m), tuple(np.round(d.k_L, 6)), tuple(np.round(d.k_A, 6)))
-            if key in seen:
-                continue
-            seen.add(key)
-            full = evaluate(cfg, d.starts_m, d.k_L, d.k_A, n_modes, retained, chatter_tol,
-                            full_check=True)
-            if not full.full_grows:
-                return full, count
-            if len(seen) >= FULL_CHECKS:
-                break
         if best is not None:
             best = evaluate(cfg, best.starts_m, best.k_L, best.k_A, n_modes, retained,
                             chatter_tol, full_check=True)
