@@ -14,12 +14,16 @@ from pathlib import Path
 
 import numpy as np
 
-from flexsim import config, eigen, fe
+from flexsim import analytic, config, eigen, fe
+from flexsim.section import bare_section, moment_constant, patch_section
 from flexsim.design import figures, joint, maps, report, thesis
 
 ROOT = Path(__file__).resolve().parents[1]
 DOC = ROOT / "docs" / "design.md"
 FIG = ROOT / "docs" / "figures" / "design"
+# A layout met during a joint search (large k_L near the hub): feasible in the reduced model,
+# a growing mesh-scale mode in the full one; tests/test_design_joint.py checks it too.
+GROWING = ([0.020, 0.590, 0.926], [9679.0, 10000.0, 8375.0], [10000.0, 1653.0, 718.0])
 TRUNCATION_POINTS = [(0.0, 7500.0, 7500.0), (0.1, 1e4, 0.0), (0.21, 7500.0, 7500.0),
                      (0.47, 0.0, 1e4), (0.73, 6000.0, 6000.0), (0.9, 2000.0, 500.0)]
 
@@ -162,7 +166,8 @@ def write(cfg, dm, strict, positions, best, any_rise, rise_max, tm, tstrict, th_
       f"of the per-point largest rise {100 * np.median(rise_max):.2f} %. The reason is physical: a "
       "velocity feedback across a short patch acts as a damper in parallel with the patch, and at "
       "the higher modes' frequencies its impedance `c k omega` exceeds the patch's bending "
-      "stiffness `EI/l_p` (~0.9 N m/rad), so it partly locks the patch and stiffens the link.")
+      f"stiffness `EI/l_p` ({patch_section(cfg).ei_nm2 / cfg.pzt.length_m:.2f} N m/rad), so it "
+      "partly locks the patch and stiffens the link.")
     w(f"The design below therefore tolerates a rise of {100 * tol:g} % (`--chatter-tol`, default "
       f"{tol:g}; `--chatter-tol 0` gives the thesis's criterion). With it the upper bound (3.4) "
       "hardly binds and the feasible region is the stable region (3.3), bounded by the L-type "
@@ -229,29 +234,46 @@ def write(cfg, dm, strict, positions, best, any_rise, rise_max, tm, tstrict, th_
       "\"converged\" the real 50 mm patch at the Table 4.2 start on the same element.\n")
     L.extend(table_4_3_lines(rows))
     om7, omc = rows[0]["omega_seven"], rows[0]["omega_converged"]
+    bare = bare_section(cfg)
+    uni = analytic.clamped_free_omega(bare.ei_nm2, bare.rho_a_kg_m, cfg.beam.length_m, 3)
+    quoted = list(thesis.THESIS_TABLE_4_3.items())
+    tb2 = [v[3] for _, v in quoted]
+    tb3 = [v[5] for _, v in quoted]
+    r2 = [v[3] / v[1] for _, v in quoted]
+    r3 = [v[5] / v[1] for _, v in quoted]
+    ta1 = [v[0] for (e, c), v in quoted if c != "L"]
+    q1 = [-v[0] / v[1] for (e, c), v in quoted if c != "L"]
+    c_nm = moment_constant(cfg)
+    f7 = [r["seven_element"]["a1"] / r["converged"]["a1"] for r in rows]
+    fb = [abs(r["seven_element"][f"b{k}"] / r["converged"][f"b{k}"] - 1) for r in rows
+          for k in (1, 2, 3)]
     w("\nWhy every number differs:\n")
     w(f"1. **Frequencies b_k.** Ours sit next to the link's natural frequencies (e.g. element 2: "
       f"omega = {om7[0]:.3f}, {om7[1]:.2f}, {om7[2]:.2f} rad/s on 7 elements, {omc[0]:.3f}, "
       f"{omc[1]:.2f}, {omc[2]:.2f} converged), as they must: the Table 4.1 beam's first three "
-      "frequencies are 1.90, 11.9, 33.3 rad/s, ratios 1 : 6.27 : 17.5. The thesis's b_2 ~ 40-50 and "
-      "b_3 ~ 240-300 rad/s (ratios ~1 : 20 : 130) cannot come from any uniform-ish cantilever, with "
-      "or without a patch (errata). Table 4.3 was not computed from the Table 4.1 beam; we do not "
-      "tune anything to meet it.")
+      f"frequencies are {uni[0]:.2f}, {uni[1]:.1f}, {uni[2]:.1f} rad/s (analytic, bare), ratios "
+      f"1 : {uni[1] / uni[0]:.2f} : {uni[2] / uni[0]:.1f}. The thesis's b_2 = {min(tb2):g}-{max(tb2):g} "
+      f"and b_3 = {min(tb3):g}-{max(tb3):g} rad/s (b_2/b_1, b_3/b_1 up to {max(r2):.0f} and "
+      f"{max(r3):.0f}) cannot come from any uniform-ish cantilever, with or without a patch "
+      "(errata). Table 4.3 was not computed from the Table 4.1 beam; we do not tune anything to "
+      "meet it.")
     a_max = max(-r["seven_element"]["a1"] for r in rows)
     w(f"2. **Decay rates a_k.** Our largest |a_1| in the table is {a_max:.3f} 1/s; the thesis's "
-      "-48.9 to -81.1 1/s are 25-40 times its own b_1 (2.1-2.3 rad/s): a mode that decays 30 "
-      "times faster than it oscillates is far past critical damping, which is not the lightly "
-      "perturbed mode 1 a pair of 5-cm PZT patches with c = 7.4e-5 N m/V can produce "
-      "(c k = 0.55 N m s/rad at k = 7500, against the link's modal inertia). First-order "
-      "perturbation gives `a_k ~ -c k_A (phi_k'(e) - phi_k'(s))^2 / 2` for A-type, which is what "
-      "the tests check our maps against.")
+      f"A-type and composite a_1 of {min(ta1):g} to {max(ta1):g} 1/s are {min(q1):.0f}-{max(q1):.0f} "
+      "times their own b_1: a mode that decays that much faster than it oscillates is far past "
+      "critical damping, not the lightly perturbed mode 1 that a pair of 50 mm PZT patches with "
+      f"c = {c_nm:.3g} N m/V can produce (c k = {7500 * c_nm:.3g} N m s/rad at k = 7500, against "
+      "the link's modal inertia). First-order perturbation gives `a_k ~ -c k_A (phi_k'(e) - "
+      "phi_k'(s))^2 / 2` for A-type, which the tests check our maps against.")
     w("3. **Signs.** The thesis's A-type rows are all damped; so are ours (Lyapunov (2.44)). Its "
       "L-type a_3 = +0.002 (element 2) and +0.001 (element 6) are unstable, as our L-type element "
       f"2 row is (a_2 = {rows[0]['seven_element']['a2']:.3g}, a_3 = {rows[0]['seven_element']['a3']:.3g}).")
-    w("4. **7 elements vs converged.** The one-element patch is 2.9 times longer than the real "
-      "one and the 7-element mesh is stiff in the higher modes, so the 7-element a_k and b_k "
-      "differ from the converged ones by tens of percent; the converged column is what a real "
-      "50 mm patch would give.\n")
+    w(f"4. **7 elements vs converged.** The one-element patch is "
+      f"{cfg.beam.length_m / 7 / cfg.pzt.length_m:.2f} times longer than the real one and the "
+      "7-element mesh is stiff in the higher modes, so the 7-element a_1 is "
+      f"{min(f7):.1f}-{max(f7):.1f} times the converged one in these rows, while b_1..b_3 differ "
+      f"by at most {100 * max(fb):.0f} %; the converged column is what a real 50 mm patch would "
+      "give.\n")
 
     w("## Joint design of three patches (beyond the thesis)\n")
     w("Maximise the slowest decay of modes 1-3, `max(a_1, a_2, a_3)`, over the three starts and "
@@ -280,15 +302,28 @@ def write(cfg, dm, strict, positions, best, any_rise, rise_max, tm, tstrict, th_
               f"{d.full_max_real:.2e} 1/s at {d.full_max_real_freq:.0f} rad/s "
               f"({d.full_max_real_freq / (2 * np.pi):.0f} Hz), above round-off (k_L = 0 gives "
               f"{d.full_roundoff:.1e}); e-folding time {1 / d.full_max_real:.0f} s. It is far "
-              "above the judged modes (mode 10 ~ 490 rad/s) and the reduced model's band, where "
+              f"above the judged modes (mode 10 at {d.omega[-1]:.0f} rad/s) and the reduced model's band, where "
               "the thesis's rule 'only modes the discretisation captures' does not look.")
         else:
             w(f"- {label}: largest real part {d.full_max_real:.1e} 1/s at "
               f"{d.full_max_real_freq:.0f} rad/s, below the round-off floor (max(2 x "
               f"{d.full_roundoff:.1e}, {joint.FULL_NOISE_1_S:g})): no growing mode.")
-    w("During the search, designs near the hub with large k_L made a mesh-scale mode near "
-      "13 000 rad/s (2.1 kHz) grow slowly (e-folding ~300 s): the L-type term's sign follows the "
-      "mode's curvature across the patch, and the reduced model cannot see that mode.")
+    g = joint.evaluate(cfg, *GROWING, full_check=True, voltage=False)
+    w(f"Why the full check matters: a layout the search met, {GROWING[0]} m with k_L = "
+      f"{GROWING[1]} and k_A = {GROWING[2]}, passes every reduced-model check (max a_1..a_10 = "
+      f"{np.max(g.a):.4f} 1/s) but makes a mode of the full model grow: real part "
+      f"{g.full_max_real:.2e} 1/s at {g.full_max_real_freq:.0f} rad/s "
+      f"({g.full_max_real_freq / (2 * np.pi):.0f} Hz, far above mode 10 at "
+      f"{g.omega[-1]:.0f} rad/s), e-folding {1 / g.full_max_real:.0f} s. The L-type term's sign "
+      "follows the mode's curvature across the patch, and the reduced model cannot see that mode.")
+    tj, tt = tdom["joint"], tdom["Table 4.2"]
+    better = tj["tip_rms_after_slew_m"] < tt["tip_rms_after_slew_m"]
+    w(f"In the time domain the joint design's tip RMS after the slew is "
+      f"{1e3 * tj['tip_rms_after_slew_m']:.3f} mm against {1e3 * tt['tip_rms_after_slew_m']:.3f} mm "
+      f"with Table 4.2 ({'better' if better else 'not better'}): the objective is the slowest "
+      "modal decay of the clamped, hub-locked link, while the slew response also depends on how "
+      "much each mode is excited and on the hub PD's own damping, so a faster slowest mode need "
+      "not mean a smaller residual vibration.")
     w("Time domain: `flexsim.simulate` on the FE model, composite law, hub PD, "
       f"{tdom['joint']['duration_s']:g} s window; settling is the first time after which the tip "
       "stays in the 1 mm band.\n")
