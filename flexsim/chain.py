@@ -546,14 +546,9 @@ class ChainSignals:
         return np.array([data.sensordata[n][:2] for n in self._nodes])
 
 
-def nominal_length(cfg: Config) -> float:
-    """Nominal segment length ``L / N`` (m)."""
-    return cfg.beam.length_m / cfg.sim.bodies
-
-
 __all__ = [
     "ChainInfo", "ChainParams", "ChainSignals", "SegmentInertia", "bar_chain_stiffness",
     "build_mjcf", "build_model", "chain_frequencies", "chain_params", "hinge_regions",
-    "l_lever_arms", "nominal_length", "patch_hinges", "patch_weights", "segment_inertia",
+    "l_lever_arms", "patch_hinges", "patch_weights", "segment_inertia",
     "segment_nodes",
 ]
