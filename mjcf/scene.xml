@@ -3,7 +3,7 @@
   <statistic center="0.5 0 0" extent="1.2" />
   <visual>
     <headlight diffuse="0.6 0.6 0.6" ambient="0.3 0.3 0.3" specular="0 0 0" />
-    <global azimuth="-90" elevation="-60" />
+    <global azimuth="-90" elevation="-60" offwidth="1280" offheight="720" />
   </visual>
   <asset>
     <texture type="skybox" builtin="gradient" rgb1="0.3 0.5 0.7" rgb2="0 0 0" width="512" height="3072" />

@@ -1,7 +1,8 @@
 """The MuJoCo chain beside FE: frequency table, A-type damping, integrator study, release test.
 
     .venv/bin/python scripts/chain_table.py            # print, and write docs/chain.md blocks,
-                                                       # the README block, docs/chain_release.png
+                                                       # the README block, docs/chain_release.png,
+                                                       # docs/chain_scene.png (needs EGL)
     .venv/bin/python scripts/chain_table.py --check    # exit 1 if a written block is stale
 
 Deterministic blocks (checked by tests/test_chain_mjcf.py): ``chain-table`` (README.md and
@@ -249,6 +250,31 @@ def release_figure(path: Path) -> str:
             f"`docs/{path.name}`. Made by `scripts/chain_table.py`.\n\n" + "\n".join(lines))
 
 
+def scene_figure(path: Path) -> None:
+    """Offscreen render (EGL) of mjcf/scene.xml, the chain bent into its first clamped mode
+    (tip at 25 cm, for visibility), PZT patches in orange."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    model = mujoco.MjModel.from_xml_path(str(ROOT / "mjcf" / "scene.xml"))
+    data = mujoco.MjData(model)
+    sig = chain.ChainSignals(model)
+    par = chain.chain_params(config.defaults())
+    M = chain_tuning.chain_mass_matrix(par.nodes_m, par.inertia)
+    _, phi = chain_tuning.chain_modes(M, par.stiffness_nm_per_rad, 1)
+    shape = phi[:, 0] / np.sum(phi[:, 0] * (par.nodes_m[-1] - par.nodes_m[:-1]))
+    data.qpos[sig.hinge_qpos] = 0.25 * shape
+    mujoco.mj_forward(model, data)
+    cam = mujoco.MjvCamera()
+    cam.lookat[:] = [0.5, 0.08, 0.0]
+    cam.distance, cam.azimuth, cam.elevation = 1.2, -90.0, -60.0
+    with mujoco.Renderer(model, 420, 720) as renderer:
+        renderer.update_scene(data, camera=cam)
+        plt.imsave(path, renderer.render())
+
+
 def _put(text: str, name: str, body: str) -> str:
     pattern = re.compile(rf"(<!-- BEGIN {name} -->).*?(<!-- END {name} -->)", re.S)
     if not pattern.search(text):
@@ -283,6 +309,7 @@ def main() -> int:
     blocks = {name: f() for name, f in DETERMINISTIC.items()}
     blocks["chain-integrators"] = integrators()
     blocks["chain-release"] = release_figure(ROOT / "docs" / "chain_release.png")
+    scene_figure(ROOT / "docs" / "chain_scene.png")
     for name, body in blocks.items():
         print(f"## {name}\n{body}\n")
     doc = ROOT / "docs" / "chain.md"

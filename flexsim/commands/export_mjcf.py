@@ -39,7 +39,8 @@ def scene_xml(link_file: str) -> str:
     visual = ET.SubElement(root, "visual")
     ET.SubElement(visual, "headlight", diffuse="0.6 0.6 0.6", ambient="0.3 0.3 0.3",
                   specular="0 0 0")
-    ET.SubElement(visual, "global", azimuth="-90", elevation="-60")
+    ET.SubElement(visual, "global", azimuth="-90", elevation="-60", offwidth="1280",
+                  offheight="720")
     asset = ET.SubElement(root, "asset")
     ET.SubElement(asset, "texture", type="skybox", builtin="gradient", rgb1="0.3 0.5 0.7",
                   rgb2="0 0 0", width="512", height="3072")
