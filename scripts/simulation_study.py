@@ -39,10 +39,11 @@ def mm(x):
     return "-" if x is None or not np.isfinite(x) else f"{1e3 * x:.3f}"
 
 
-def slewing_eigen(cfg, controller, n_modes=10):
+def slewing_eigen(cfg, controller):
     """Eigenvalues (first 3 flexible modes) of the linearised slewing system: hub free under its
-    PD, link in n_modes clamped modes, the PZT law unsaturated (theta' ~ 0)."""
-    md = fe_sim.Modal(fe.assemble(cfg), n_modes)
+    PD, link in the FE time-domain model's sim.fe_modes clamped modes, the PZT law unsaturated
+    (theta' ~ 0)."""
+    md = fe_sim.Modal(fe.assemble(cfg), cfg.sim.fe_modes)
     m = md.omega.size
     Mq = np.block([[np.eye(m), md.a[:, None]], [md.a[None, :], np.array([[md.J]])]])
     Kq = np.zeros((m + 1, m + 1))
@@ -107,8 +108,10 @@ def section_profiles(out):
 def section_window(out):
     out.append("## Window length: why 40 s\n")
     out.append("Eigenvalues `a + i b` (1/s, rad/s) of the first three flexible modes of the "
-               "linearised slewing system (free hub under the PD (2.39), 10 clamped modes, PZT "
-               "law unsaturated); `tau_1 = -1/a_1` is the first mode's decay time:\n")
+               "linearised slewing system (free hub under the PD (2.39), the FE model's "
+               "`sim.fe_modes` clamped modes, PZT law unsaturated); `tau_1 = -1/a_1` is the "
+               "first mode's decay time:\n")
+    taus = {}
     out.append("| layout | controller | mode 1 | mode 2 | mode 3 | tau_1 (s) | max Re (1/s) |")
     out.append("|---|---|---|---|---|---|---|")
     for name, path, ctrls in (("three patches (defaults)", None, ("hub", "L", "A", "composite")),
@@ -117,6 +120,7 @@ def section_window(out):
         for c in ctrls:
             lam, mx = slewing_eigen(cfg, c)
             tau = -1.0 / lam[0].real if lam[0].real < 0 else float("inf")
+            taus[(path, c)] = tau
             out.append(f"| {name} | {c} | " + " | ".join(f"{z.real:.4f} {z.imag:+.2f}i"
                                                           for z in lam)
                        + f" | {tau:.0f} | {mx:+.3g} |")
@@ -125,9 +129,10 @@ def section_window(out):
         "The hub PD alone barely damps the link: with the assumed hub inertia "
         "(`hub.inertia_kg_m2`, not given by the thesis) and k_v = 49.8 N m s/rad the hub is "
         "nearly locked, so the coupling through the Coriolis terms of (2.32) leaves a first-mode "
-        "decay time of the order of 1000 s: no practical window shows the hub-only vibration "
-        "die out. The composite law's first mode decays in about 24 s. The default window "
-        "`sim.duration_s = 40` is the 12 s slew plus a little more than one composite decay "
+        f"decay time of {taus[(None, 'hub')]:.0f} s: no practical window shows the hub-only "
+        f"vibration die out. The composite law's first mode decays in "
+        f"{taus[(None, 'composite')]:.0f} s, the A-type's in {taus[(None, 'A')]:.0f} s. The "
+        "default window `sim.duration_s = 40` is the 12 s slew plus about one composite decay "
         "time: long enough to see the controlled vibrations die down and the hub-only one "
         "persist, short enough for `make run`. The settling band is 1 mm (`sim.settle_band_m`).\n"
         "\nL-type feedback on the three-patch layout has modes with positive real parts "
@@ -226,16 +231,19 @@ def section_results(out, res):
     out.append(f"**MuJoCo vs FE, hub-only default slew:** RMS of the tip difference "
                f"{100 * rel:.2f} % of the hub-only peak (bar: 5 %).\n")
     out.append("![tip deflections](figures/simulation/tip_deflections.png)\n")
-    red = {c: 1 - res[(c, 'fe')].metrics.tip_rms_after_slew_m
-           / res[("hub_ltype" if c == "L" else "hub", 'fe')].metrics.tip_rms_after_slew_m
-           for c in ("L", "A", "composite")}
+    reds = {mdl: {c: 1 - res[(c, mdl)].metrics.tip_rms_after_slew_m
+                  / res[("hub_ltype" if c == "L" else "hub", mdl)].metrics.tip_rms_after_slew_m
+                  for c in ("L", "A", "composite")} for mdl in ("fe", "mujoco")}
+    red = reds["fe"]
     eig = {c: slewing_eigen(config.load(p), k)[0][0].real for c, k, p in
            (("hub", "hub", None), ("A", "A", None), ("composite", "composite", None),
             ("hub_ltype", "hub", L_CONFIG), ("L", "L", L_CONFIG))}
     out.append("Against the thesis (section 4.6 and 4.3):\n")
-    out.append(f"- *Composite best*: yes. Composite {100 * red['composite']:.0f} %, A-type "
-               f"{100 * red['A']:.0f} %, L-type {100 * red['L']:.1f} % less post-slew RMS "
-               "than the hub PD alone (FE; MuJoCo the same to the digits shown above).")
+    rm = reds["mujoco"]
+    out.append(f"- *Composite best*: yes. Composite {100 * red['composite']:.1f} %, A-type "
+               f"{100 * red['A']:.1f} %, L-type {100 * red['L']:.1f} % less post-slew RMS "
+               f"than the hub PD alone on the FE model; {100 * rm['composite']:.1f} %, "
+               f"{100 * rm['A']:.1f} %, {100 * rm['L']:.1f} % on the MuJoCo chain.")
     out.append("- *A better than L*: yes, by far. The decay rate of mode 1 (table above) is "
                f"a_1 = {eig['A']:.4f} 1/s with A-type and {eig['composite']:.4f} with composite, "
                f"against {eig['hub']:.5f} for the hub alone; the tip patch's L-type law moves it "
@@ -257,9 +265,9 @@ def section_results(out, res):
     out.append(
         "- Magnitudes: the thesis reports tens of percent to near-total suppression in "
         "simulation and 30 % (A) / 45 % (composite) in the experiment. Our reductions are "
-        "computed on the stated beam and gains with no tuning; the first-mode decay rates "
-        "(~0.02-0.04 1/s) are orders of magnitude below Table 4.3's a_1 (-48 to -81 1/s), which "
-        "cannot come from this beam (errata; issue 5 recomputes that table).\n")
+        "computed on the stated beam and gains with no tuning; our first-mode decay rates (a "
+        "few hundredths per second, table above) are three orders of magnitude below Table "
+        "4.3's a_1, which cannot come from this beam (errata; issue 5 recomputes that table).\n")
 
 
 def section_convergence(out, coarse):
@@ -286,8 +294,9 @@ def section_convergence(out, coarse):
         "drops that derivative while the force is clamped, so saturation is exact); the L-type "
         "part is non-collocated, so it cannot be an actuator velocity term: it is applied by "
         "backward Euler on top of each step, V_L = -k_L l(v_{n+1}), using the step's exact "
-        "affine dependence on the PZT controls (`flexsim/mj_sim.py`). Fed explicitly instead, "
-        "the composite law chattered to +-200 V on the chain at h = 5e-4 s.\n")
+        "affine dependence on the PZT controls (`flexsim/mj_sim.py`). The first version of the "
+        "loop fed the L part explicitly through `ctrl`; its composite run on the chain "
+        "chattered to the +-200 V limit at h = 5e-4 s.\n")
 
 
 def section_speed(out):
