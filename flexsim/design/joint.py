@@ -20,8 +20,8 @@ The search is Nelder-Mead on the nine numbers (three starts in m, rounded to 1 m
 ``gain_max``), from the configuration's own layout (Table 4.2 by default) and from the best
 single-patch designs of modes 1-3 found on the map; infeasible points get a penalty that grows
 with the violation so the simplex is led back. The reduced model sees modes up to omega_(m+1)
-only, so every candidate that would improve on the best so far is also checked on every mode
-of the FE model (~50 ms), and a growing one is penalised like any other violation.
+only, so candidates that improve on the best checked design are also checked on every mode of
+the FE model (~50 ms), and a growing one is penalised like any other violation.
 """
 
 from __future__ import annotations
@@ -42,6 +42,8 @@ POSITION_STEP_M = 1e-3
 # Round-off floor of the full check's real parts: with k_L = 0, where the exact answer is <= 0,
 # values up to +7.5e-12 1/s were seen (Table 4.2 layout and gains; state matrix norm ~6e8); 1e-8.
 FULL_NOISE_1_S = 1e-8
+CHECK_STEP = 0.01       # relative improvement that triggers the full checks during the search
+PENDING_CHECKS = 10     # smaller improvements fully checked at the end, best first
 
 @dataclass(frozen=True)
 class JointDesign:
@@ -229,13 +231,16 @@ def optimise(cfg: Config, starts: list[tuple], gain_max: float = 1e4, n_modes: i
     """Best design found by Nelder-Mead from each of ``starts`` ((starts_m, k_L, k_A) triples of
     length-p sequences). Returns the best feasible design (or the least infeasible one) and the
     number of evaluations. A design counts as feasible only if, beyond the reduced model's
-    checks, no eigenvalue of the full FE model grows (``full_grows`` False); that check runs on
-    the candidates that would improve on the best so far. ``progress``: optional callable invoked
-    once per evaluation."""
+    checks, no eigenvalue of the full FE model grows (``full_grows`` False); that check (and the
+    voltage) runs on candidates that improve on the best checked design by ``CHECK_STEP``, and at
+    the end on the best ``PENDING_CHECKS`` smaller improvements. ``progress``: optional callable
+    invoked once per evaluation."""
     p = len(starts[0][0])
     last = cfg.beam.length_m - cfg.pzt.length_m
     count = 0
-    best, best_val = None, np.inf
+    least, least_val = None, np.inf        # least infeasible design seen (if none is feasible)
+    checked, checked_val = None, np.inf   # best design that passed every check
+    pending = []                           # reduced-feasible improvements not yet fully checked
 
     def unpack(x):
         # Starts on a 1 mm grid: no bonding is finer, and a gap of a few micrometres between
@@ -244,8 +249,12 @@ def optimise(cfg: Config, starts: list[tuple], gain_max: float = 1e4, n_modes: i
         return (s, np.clip(x[p:2 * p], 0.0, 1.0) * gain_max,
                 np.clip(x[2 * p:], 0.0, 1.0) * gain_max)
 
+    def full(args):
+        return evaluate(cfg, *args, n_modes, retained, chatter_tol, full_check=True,
+                        roundoff=False)
+
     def fun(x):
-        nonlocal count, best, best_val
+        nonlocal count, least, least_val, checked, checked_val
         count += 1
         if progress:
             progress()
@@ -254,23 +263,37 @@ def optimise(cfg: Config, starts: list[tuple], gain_max: float = 1e4, n_modes: i
         if bad > 0:
             return 10.0 + bad
         order = np.argsort(s)
-        d = evaluate(cfg, s[order], kl[order], ka[order], n_modes, retained, chatter_tol,
-                     voltage=False)
+        args = (s[order], kl[order], ka[order])
+        d = evaluate(cfg, *args, n_modes, retained, chatter_tol, voltage=False)
         val = _penalised(d)
-        if val < min(best_val, 0.0):
-            # Feasible by the reduced eigenvalues and better than the best so far: now the dearer
-            # checks, the slew voltage and every mode of the FE model (an L-type gain can make a
-            # mesh-scale mode, far above the reduced model's band, grow).
-            d = evaluate(cfg, s[order], kl[order], ka[order], n_modes, retained, chatter_tol,
-                         full_check=True, roundoff=False)
-            val = _penalised(d)
-        if val < best_val:
-            best, best_val = d, val
+        if val < least_val:
+            least, least_val = d, val
+        if val < min(checked_val, 0.0):
+            # Feasible by the reduced eigenvalues and better than the best checked design. The
+            # dearer checks (slew voltage, every mode of the FE model: an L-type gain can make a
+            # mesh-scale mode far above the reduced band grow) run when it improves on that
+            # design by CHECK_STEP; smaller steps wait in ``pending`` for the end.
+            if checked is None or val < checked_val - CHECK_STEP * abs(checked_val):
+                d = full(args)
+                val = _penalised(d)
+                if d.feasible and val < checked_val:
+                    checked, checked_val = d, val
+            else:
+                pending.append((val, args))
         return val
 
     with threadpool_limits(1):   # tiny LAPACK problems: see maps.design_map
         for s0, kl0, ka0 in starts:
             _search(fun, s0, kl0, ka0, p, gain_max, max_evals)
+        pending.sort(key=lambda c: c[0])
+        for val, args in pending[:PENDING_CHECKS]:
+            if val >= checked_val:
+                break
+            d = full(args)
+            if d.feasible:
+                checked = d
+                break
+        best = checked if checked is not None else least
         if best is not None:
             best = evaluate(cfg, best.starts_m, best.k_L, best.k_A, n_modes, retained,
                             chatter_tol, full_check=True)

@@ -33,6 +33,7 @@ from __future__ import annotations
 
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
+from functools import cached_property
 
 import numpy as np
 from threadpoolctl import threadpool_limits
@@ -264,7 +265,8 @@ class DesignMap:
     """Feasibility maps of one patch: positions (P,), gain axes (G_L,), (G_A,); arrays
     ``a``, ``b``, ``overdamped`` of shape (P, G_L, G_A, K) indexed ``[position, i_L, i_A, mode]``;
     ``omega`` (P, K) natural frequencies of the patch-loaded link; ``overlap_min`` (P, G_L, G_A)
-    the worst eigenvector purity of the tracked modes at each point."""
+    the worst eigenvector purity of the tracked modes at each point. The derived masks are
+    computed once per instance (``with_chatter_tol`` makes a new one)."""
 
     positions_m: np.ndarray
     k_L: np.ndarray
@@ -282,32 +284,32 @@ class DesignMap:
     def n_modes(self) -> int:
         return self.a.shape[-1]
 
-    @property
+    @cached_property
     def stable(self) -> np.ndarray:
         """(3.3): a_k < 0, beyond round-off."""
         return self.a < -ROUNDOFF_RAD_S
 
-    @property
+    @cached_property
     def unstable(self) -> np.ndarray:
         return self.a > ROUNDOFF_RAD_S
 
-    @property
+    @cached_property
     def chatter(self) -> np.ndarray:
         """(3.4) violated: ``b_k >= (1 + chatter_tol) omega_k`` (omega_k of the patch-loaded link).
         ``chatter_tol = 0`` is the thesis's criterion as printed."""
         return self.b >= (1.0 + self.chatter_tol) * self.omega[:, None, None, :]
 
-    @property
+    @cached_property
     def feasible(self) -> np.ndarray:
         """(P, G_L, G_A): every mode 1..K stable (3.3) and not chattering (3.4)."""
         return (self.stable & ~self.chatter).all(axis=-1)
 
-    @property
+    @cached_property
     def all_stable(self) -> np.ndarray:
         """(P, G_L, G_A): every mode 1..K stable (3.3), chatter not judged."""
         return self.stable.all(axis=-1)
 
-    @property
+    @cached_property
     def pure_A_unstable(self) -> np.ndarray:
         """(P,): whether any grid point with k_L = 0 has an unstable mode (never, by 2.44)."""
         col = np.nonzero(self.k_L == 0.0)[0]
