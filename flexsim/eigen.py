@@ -3,10 +3,11 @@
 NumPy/SciPy only. ``M d'' + C d' + K d = 0`` with ``d = D_k exp((a_k + i b_k) t)`` (3.2).
 
 - :func:`natural_frequencies` solves the symmetric generalised problem ``K phi = omega^2 M phi``.
-- :func:`damped_modes` linearises to first order (App. A, Eqs. A.3-A.4 with k = 2):
-  ``K1 = [[I, 0], [0, M]]``, ``K2 = [[0, I], [-K, -C]]``, ``(K1 lambda - K2) z = 0``, and matches
-  each eigenvalue to the undamped mode it grew from by eigenvector overlap, never by sorting
-  magnitudes, so "mode k" is the same mode whatever the gains.
+- :func:`damped_modes` linearises to first order (App. A, Eqs. A.3-A.4 with k = 2: the pencil
+  ``K1 = [[I, 0], [0, M]]``, ``K2 = [[0, I], [-K, -C]]`` of :func:`state_matrices`), solved in
+  the undamped modal basis for accuracy, and matches each eigenvalue to the undamped mode it
+  grew from by eigenvector overlap, never by sorting magnitudes, so "mode k" is the same mode
+  whatever the gains.
 """
 
 from __future__ import annotations
@@ -22,10 +23,23 @@ def natural_frequencies(M: np.ndarray, K: np.ndarray, n_modes: int | None = None
     """Undamped natural frequencies (rad/s, ascending) and mass-normalised mode shapes.
 
     Returns ``omega`` (k,) and ``phi`` (ndof, k) with ``phi.T @ M @ phi = I``.
+
+    A fine mesh makes K ill-conditioned (omega_max^2 / omega_1^2 ~ 1e9 at 80 elements), which
+    costs ``K phi = omega^2 M phi`` about 1e-6 relative accuracy on mode 1. Where K is positive
+    definite the flexibility form ``M phi = mu K phi``, ``mu = 1/omega^2``, is solved instead: its
+    largest eigenvalues, the low modes, come out to round-off. A singular K (a free rigid mode)
+    falls back to the stiffness form.
     """
-    n = M.shape[0] if n_modes is None else min(n_modes, M.shape[0])
-    w2, phi = scipy.linalg.eigh(K, M, subset_by_index=[0, n - 1])
-    return np.sqrt(np.clip(w2, 0.0, None)), phi
+    ndof = M.shape[0]
+    n = ndof if n_modes is None else min(n_modes, ndof)
+    try:
+        mu, phi = scipy.linalg.eigh(M, K, subset_by_index=[ndof - n, ndof - 1])
+    except np.linalg.LinAlgError:
+        w2, phi = scipy.linalg.eigh(K, M, subset_by_index=[0, n - 1])
+        return np.sqrt(np.clip(w2, 0.0, None)), phi
+    mu, phi = mu[::-1], phi[:, ::-1]
+    phi = phi / np.sqrt(np.einsum("ik,ij,jk->k", phi, M, phi))
+    return 1.0 / np.sqrt(mu), phi
 
 
 def state_matrices(M: np.ndarray, C: np.ndarray, K: np.ndarray):
@@ -58,27 +72,36 @@ class DampedModes:
 def damped_modes(M, C, K, n_modes: int, omega=None, phi=None, imag_tol: float = 1e-9) -> DampedModes:
     """Damped eigenvalues of modes 1..n_modes, each matched to its undamped mode by overlap.
 
-    The overlap of a complex displacement eigenvector ``v`` with mass-normalised mode ``phi_k`` is
-    ``|phi_k^T M v|^2 / (v^H M v)``; the assignment maximises the total overlap (Hungarian
-    method). Candidates are one root of each complex-conjugate pair (b > 0) and every real root.
-    ``omega``, ``phi`` may be passed to reuse an undamped solution of the same (M, K).
+    Solved in the undamped modal basis (a similarity transform of App. A's pencil when ``phi``
+    holds every mode): with ``d = phi eta`` and the scaled state ``x = [Omega eta, eta']``,
+    ``x' = [[0, Omega], [-Omega, -phi^T C phi]] x``. Its norm is omega_max rather than the
+    pencil's omega_max^2, so a mesh with a very short element (omega_max ~ 1e9 rad/s where a
+    patch edge lies 10 um from a node) still gives the low modes to round-off, where QZ on
+    ``(K1, K2)`` returned spurious positive real roots.
+
+    The overlap of an eigenvector with undamped mode k is ``|eta_k|^2 / sum_j |eta_j|^2`` (the
+    share of its kinetic norm, phi being mass-normalised); the assignment maximises the total
+    overlap (Hungarian method). Candidates are one root of each complex-conjugate pair (b > 0)
+    and every real root. ``omega``, ``phi`` may be passed to reuse an undamped solution of the
+    same (M, K); with fewer columns than DOFs the problem is the modal-truncated one.
     """
     if omega is None or phi is None:
         omega, phi = natural_frequencies(M, K)
-    n = M.shape[0]
-    K1, K2 = state_matrices(M, C, K)
-    lam, z = scipy.linalg.eig(K2, K1)
-    finite = np.isfinite(lam)
-    lam, z = lam[finite], z[:, finite]
-    v = z[:n]
-    scale = np.max(np.abs(lam)) if lam.size else 1.0
-    is_real = np.abs(lam.imag) <= imag_tol * max(scale, 1.0)
+    omega = np.asarray(omega, float)
+    m = omega.size
+    scale = np.maximum(omega, 1e-9 * max(omega.max(), 1.0))  # a rigid mode has omega = 0
+    c_modal = phi.T @ C @ phi
+    state = np.block([[np.zeros((m, m)), np.diag(scale)],
+                      [-np.diag(omega**2 / scale), -c_modal]])
+    lam, z = np.linalg.eig(state)
+    eta = z[:m] / scale[:, None]
+    size = np.max(np.abs(lam)) if lam.size else 1.0
+    is_real = np.abs(lam.imag) <= imag_tol * max(size, 1.0)
     keep = is_real | (lam.imag > 0)
-    lam, v, is_real = lam[keep], v[:, keep], is_real[keep]
-    proj = phi.T @ M @ v                                        # (modes, candidates)
-    norm = np.real(np.einsum("ic,ij,jc->c", v.conj(), M, v))
-    overlap = np.abs(proj) ** 2 / np.maximum(norm, 1e-300)
-    k = min(n_modes, phi.shape[1])
+    lam, eta, is_real = lam[keep], eta[:, keep], is_real[keep]
+    power = np.abs(eta) ** 2
+    overlap = power / np.maximum(power.sum(axis=0), 1e-300)
+    k = min(n_modes, m)
     rows, cols = linear_sum_assignment(-overlap[:k])
     order = np.argsort(rows)
     rows, cols = rows[order], cols[order]

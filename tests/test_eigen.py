@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from flexsim import config, eigen, fe
@@ -48,6 +48,19 @@ def test_underdamped_two_dof_matches_closed_form():
     np.testing.assert_allclose(dm.b, [np.sqrt(4 - 0.04), np.sqrt(25 - 0.25)], rtol=1e-12)
 
 
+def test_modal_solution_equals_the_first_order_pencil():
+    # On a well-conditioned mesh, the modal-basis solve and QZ on App. A's pencil (K1, K2) are
+    # the same eigenproblem: the eigenvalues agree to round-off (1e-9 relative to omega_max).
+    import scipy.linalg
+
+    model = fe.assemble(COARSE)
+    C = model.feedback_damping([7500, 6000, 3000], [7500, 6000, 3000])
+    dm = eigen.damped_modes(model.M, C, model.K, 8)
+    lam = scipy.linalg.eigvals(*eigen.state_matrices(model.M, C, model.K)[::-1])
+    for mu in dm.eigenvalues:
+        assert np.min(np.abs(lam - mu)) < 1e-9 * dm.omega.max()
+
+
 def test_eigenvalues_satisfy_the_quadratic_eigenproblem():
     # Residual check of the defining equation det(lambda^2 M + lambda C + K) = 0, through the
     # smallest singular value relative to the matrix norm (round-off level: 1e-9).
@@ -63,6 +76,7 @@ def test_eigenvalues_satisfy_the_quadratic_eigenproblem():
 
 @settings(max_examples=25, deadline=None)
 @given(start=st.floats(0.0, 0.95), k_A=st.floats(0.0, 1e4), n_patches=st.integers(1, 3))
+@example(start=1e-5, k_A=229.0, n_patches=2)  # a 10 um element: QZ on the pencil gave a = +1.09
 def test_a_type_feedback_never_destabilises(start, k_A, n_patches):
     # Lyapunov (2.44): V' = -k_v theta'^2 - c k_A (relative rotation rate)^2 <= 0, so with A-type
     # feedback alone no eigenvalue may have a > 0, whatever placement and gains >= 0.
