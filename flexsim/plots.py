@@ -34,9 +34,12 @@ def tip_deflections(results, path) -> Path:
     for ax, model in zip(axes[:, 0], models):
         for r in (r for r in results if r.model == model):
             color, name = _style(r)
-            ls = ":" if r.case.startswith("hub_") else "-"
-            ax.plot(r.t_s, 1e3 * r.tip_deflection_m, ls if r.stable else "--", color=color,
-                    lw=1.0, label=name + ("" if r.stable else " (NOT STABLE)"))
+            ref = r.case.startswith("hub_")  # hub-only reference on another layout
+            if ref:
+                color, name = "0.3", f"hub PD only ({r.case.removeprefix('hub_')} layout)"
+            ax.plot(r.t_s, 1e3 * r.tip_deflection_m, ":" if ref else ("-" if r.stable else "--"),
+                    color=color, lw=1.2 if ref else 1.0, zorder=3 if ref else 2,
+                    label=name + ("" if r.stable else " (NOT STABLE)"))
         slew = next((r.metrics.slew_end_s for r in results), None)
         if slew is not None:
             ax.axvline(slew, color="0.6", lw=0.8)
