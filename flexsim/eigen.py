@@ -95,8 +95,12 @@ def damped_modes(M, C, K, n_modes: int, omega=None, phi=None, imag_tol: float = 
                       [-np.diag(omega**2 / scale), -c_modal]])
     lam, z = np.linalg.eig(state)
     eta = z[:m] / scale[:, None]
+    # Real: |b| within round-off of the solve (64 eps |lambda|_max, absolute) or within imag_tol
+    # of the root's own size. A floor relative to |lambda|_max alone would call mode 1 (b ~ 2)
+    # real next to a stiff damper's root at -1e9.
     size = np.max(np.abs(lam)) if lam.size else 1.0
-    is_real = np.abs(lam.imag) <= imag_tol * max(size, 1.0)
+    is_real = np.abs(lam.imag) <= np.maximum(64 * np.finfo(float).eps * size,
+                                             imag_tol * np.abs(lam))
     keep = is_real | (lam.imag > 0)
     lam, eta, is_real = lam[keep], eta[:, keep], is_real[keep]
     power = np.abs(eta) ** 2

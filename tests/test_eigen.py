@@ -40,6 +40,17 @@ def test_two_dof_hand_checkable_case_with_an_overdamped_mode():
     assert dm.a[1] == pytest.approx(0.0, abs=1e-12) and dm.b[1] == pytest.approx(10.0, rel=1e-12)
 
 
+def test_slow_mode_beside_a_very_stiff_damper_stays_oscillatory():
+    # Mode 1 (b ~ 1.77 rad/s) of a patch at the tip with k_A = 1e4 sits beside a real root near
+    # -1e9 of the nearly locked patch; it must not be called overdamped (an earlier threshold
+    # relative to |lambda|_max did).
+    cfg = config.load(overrides=["patches=[{start_m=0.95}]"])
+    model = fe.assemble(cfg)
+    dm = eigen.damped_modes(model.M, model.feedback_damping([0.0], [1e4]), model.K, 3)
+    assert not dm.overdamped.any()
+    assert dm.b[0] > 1.0 and dm.a.max() < 0
+
+
 def test_underdamped_two_dof_matches_closed_form():
     # Uncoupled: s^2 + c s + k = 0, s = -c/2 +- i sqrt(k - c^2/4).
     M, K, C = np.eye(2), np.diag([4.0, 25.0]), np.diag([0.4, 1.0])
