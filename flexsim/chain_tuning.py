@@ -77,6 +77,9 @@ def _fe_targets(cfg: Config, n_modes: int) -> np.ndarray:
     return 1.0 / np.sqrt(lam)
 
 
+ACCEPT_RESIDUAL = 1e-8  # largest accepted |omega/omega_FE - 1| when Gauss-Newton stalls
+
+
 def tune_stiffness(cfg: Config, nodes: np.ndarray, inertia, k0: np.ndarray,
                    n_modes: int | None = None, frozen: np.ndarray | None = None,
                    max_iter: int = 50, tol: float = 1e-12):
@@ -86,7 +89,8 @@ def tune_stiffness(cfg: Config, nodes: np.ndarray, inertia, k0: np.ndarray,
     min(n_modes, N // 3)): a bar chain of N bodies represents only its lowest modes well, and
     forcing more of its modes onto the FE ones drives the stiffnesses far from the bar chain
     (at N = 10, tuning 5 modes does not converge). Raises :class:`ConfigError` if Gauss-Newton
-    does not reach ``tol`` in ``max_iter`` iterations (it converges quadratically, in a handful).
+    ends ``max_iter`` iterations above :data:`ACCEPT_RESIDUAL` (it converges quadratically, in a
+    handful, to ``tol`` or to a round-off floor below ACCEPT_RESIDUAL).
     ``frozen`` (N,) bool: hinges kept at ``k0`` (the patch hinges, so that a patch's tendon
     stays +1 and its local compliance that of the FE patch; docs/chain.md).
     """
@@ -108,9 +112,13 @@ def tune_stiffness(cfg: Config, nodes: np.ndarray, inertia, k0: np.ndarray,
         # Newton step towards r = 0 that keeps z as close to z0 as the K equations allow.
         z[free] = z0[free] + np.linalg.pinv(J) @ (J @ (z[free] - z0[free]) - r)
     else:
-        raise ConfigError(
-            f"chain.tune_modes = {n_modes}: stiffness tuning of {len(k0)} bodies did not converge "
-            f"(residual {np.max(np.abs(r)):.3g}); tune fewer modes or use more sim.bodies")
+        # Not at tol: accept a residual round-off keeps above it (12 bodies stall at ~3e-10, still
+        # 1e7 times inside the 0.2% the chain must meet); fail only above ACCEPT_RESIDUAL.
+        if np.max(np.abs(r)) > ACCEPT_RESIDUAL:
+            raise ConfigError(
+                f"chain.tune_modes = {n_modes}: stiffness tuning of {len(k0)} bodies did not "
+                f"converge (residual {np.max(np.abs(r)):.3g}); tune fewer modes or use more "
+                "sim.bodies")
     k = np.exp(z)
     omega, _ = chain_modes(M, k, n_modes)
     return k, omega / target - 1.0

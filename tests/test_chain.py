@@ -156,6 +156,13 @@ def test_untuned_chain_is_the_bar_chain_and_tuning_changes_it_little():
     assert np.all(np.abs(omega_u / target - 1) > 1e-3)  # the tuning has something to do
 
 
+def test_tuning_accepts_a_round_off_floor_above_its_tolerance():
+    # At 12 bodies Gauss-Newton stalls at a residual of ~3e-10 instead of reaching 1e-12; that is
+    # still 1e7 times inside the 0.2% requirement, so the chain must build (it used to raise).
+    par = chain.chain_params(config.load(overrides=["sim.bodies=12"]))
+    assert np.max(np.abs(par.tune_residual)) < chain_tuning.ACCEPT_RESIDUAL
+
+
 @pytest.mark.parametrize("bodies", [10, 40])
 def test_tuning_caps_the_tuned_modes_at_a_third_of_the_bodies(bodies):
     cfg = config.load(overrides=[f"sim.bodies={bodies}"])
