@@ -43,10 +43,16 @@ def _modes() -> str:
             f"frequency of modes 1-6 by more than {change:.1e} (relative).")
 
 
+def _copy(rel: str):
+    """A block that repeats a file written by a study or benchmark script."""
+    return lambda: (ROOT / rel).read_text().rstrip()
+
+
 # name -> (producer, deterministic: checked by the tests)
 BLOCKS = {
     "defaults": (_defaults, True),
     "modes": (_modes, True),
+    "speed": (_copy("docs/speed_tradeoff.md"), True),
 }
 
 
