@@ -12,6 +12,8 @@ import math
 
 import numpy as np
 
+from .history import History
+
 
 class TransportDelay:
     def __init__(self, delay_s: float, sample_period_s: float, n_channels: int = 1):
@@ -22,16 +24,9 @@ class TransportDelay:
         d = delay_s / sample_period_s
         self._whole = int(math.floor(d + 1e-9))
         self._frac = max(0.0, d - self._whole)
-        self._buf = np.zeros((self._whole + 2, n_channels))
-        self._started = False
+        self._history = History(self._whole + 2, n_channels)
 
     def step(self, x) -> np.ndarray:
         """Push sample ``x`` (n_channels,); return the delayed sample (n_channels,)."""
-        x = np.asarray(x, float).reshape(self._buf.shape[1])
-        if not self._started:
-            self._buf[:] = x
-            self._started = True
-        else:
-            self._buf = np.roll(self._buf, 1, axis=0)
-            self._buf[0] = x
-        return (1 - self._frac) * self._buf[self._whole] + self._frac * self._buf[self._whole + 1]
+        rows = self._history.push(x)
+        return (1 - self._frac) * rows[self._whole] + self._frac * rows[self._whole + 1]

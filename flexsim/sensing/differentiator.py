@@ -17,6 +17,8 @@ import math
 
 import numpy as np
 
+from .history import History
+
 
 def ls_coefficients(n_taps: int, order: int, sample_period_s: float) -> np.ndarray:
     """Taps ``h`` (n_taps,), ``h[j]`` weighting ``x_{k-j}``; units 1/s."""
@@ -40,16 +42,8 @@ class FIRDifferentiator:
 
     def __init__(self, n_taps: int, order: int, sample_period_s: float, n_channels: int = 1):
         self.h = ls_coefficients(n_taps, order, sample_period_s)
-        self._buf = np.zeros((n_taps, n_channels))
-        self._started = False
+        self._history = History(n_taps, n_channels)
 
     def step(self, x) -> np.ndarray:
         """Push sample ``x`` (n_channels,); return the rate estimate (n_channels,), units/s."""
-        x = np.asarray(x, float).reshape(self._buf.shape[1])
-        if not self._started:
-            self._buf[:] = x
-            self._started = True
-        else:
-            self._buf = np.roll(self._buf, 1, axis=0)
-            self._buf[0] = x
-        return self.h @ self._buf
+        return self.h @ self._history.push(x)
