@@ -73,6 +73,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import mujoco  # noqa: E402
 from dm_control import mjcf  # noqa: E402
 
+from . import fe  # noqa: E402
 from .config import Config, ConfigError  # noqa: E402
 from .section import bare_section, moment_constant  # noqa: E402
 
@@ -374,12 +375,16 @@ def build_mjcf(cfg: Config, tuned: bool | None = None, locked_hub: bool = False,
 
     nodes = par.nodes_m
     intervals = cfg.patch_intervals()
+    beta = fe.structural_damping_beta(cfg)  # structural damping C = beta K: hinge damping beta k_j
     parent, x_prev = hub, 0.0
     for j in range(par.n_bodies):
         a, e = nodes[j], nodes[j + 1]
         seg = parent.add("body", name=f"seg{j + 1}", pos=[a - x_prev, 0, 0])
+        hinge = dict(stiffness=float(par.stiffness_nm_per_rad[j]), springref=0)
+        if beta > 0:
+            hinge["damping"] = beta * float(par.stiffness_nm_per_rad[j])
         seg.add("joint", name=f"hinge{j + 1}", type="hinge", axis=[0, 0, 1], pos=[0, 0, 0],
-                stiffness=float(par.stiffness_nm_per_rad[j]), springref=0)
+                **hinge)
         com = par.inertia.com_m[j]
         seg.add("inertial", pos=[com[0], com[1], 0], mass=float(par.inertia.mass_kg[j]),
                 diaginertia=par.inertia.inertia_kg_m2[j].tolist())

@@ -79,6 +79,9 @@ class Beam:
     width_m: float = _f(positive, "width (out of the bending plane)")
     youngs_modulus_pa: float = _f(positive)
     density_kg_m3: float = _f(positive)
+    structural_damping_ratio: float = _f(
+        nonnegative, "damping ratio of clamped mode 1, stiffness-proportional (C = beta K, "
+        "beta = 2 zeta / omega_1): zeta_k = zeta omega_k / omega_1; 0 = none", default=0.0)
 
 
 @dataclass(frozen=True)
@@ -187,6 +190,11 @@ class Actuation:
     motor_current_limit_a: float = _f(positive, "current limit; hub torque limit N k_t I_max")
     encoder_resolution_deg: float = _f(nonnegative, "hub encoder resolution, degrees")
     slew_time_s: float = _f(positive, "the experiment's slew duration (thesis: 22 s)")
+    hub_only_decay_s: float = _f(
+        nonnegative, "the experiment's hub-only vibration died out in this time (section 5.3); "
+        "sets the experiment's beam.structural_damping_ratio; 0 = keep the beam's", default=22.0)
+    hub_only_decay_factor: float = _f(
+        positive, "the amplitude ratio that 'died out' is read as (assumed)", default=10.0)
 
 
 @dataclass(frozen=True)

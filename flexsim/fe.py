@@ -258,3 +258,20 @@ def assemble(cfg: Config, max_element_m: float | None = None) -> FEModel:
         K_sigma=scatter(kse), A=a_full[2:], D=D, c_nm_per_v=moment_constant(cfg),
         b=b[:, 2:], l=sel_l[:, 2:], hub_inertia_kg_m2=cfg.hub.inertia_kg_m2,
     )
+
+
+def structural_damping_beta(cfg: Config) -> float:
+    """Stiffness-proportional structural damping ``C = beta K``, s: ``beta = 2 zeta / omega_1``
+    with ``zeta = beam.structural_damping_ratio`` and omega_1 the FE model's first clamped mode,
+    so clamped mode k has the damping ratio ``zeta omega_k / omega_1``. 0 without damping.
+
+    Stiffness-proportional because the MuJoCo chain can carry it exactly as hinge damping
+    ``beta k_j`` (treated implicitly by its integrator); it damps the higher modes most."""
+    zeta = cfg.beam.structural_damping_ratio
+    if zeta == 0.0:
+        return 0.0
+    from .eigen import natural_frequencies
+
+    model = assemble(cfg)
+    return 2.0 * zeta / float(natural_frequencies(model.M, model.K, 1)[0][0])
+

@@ -40,9 +40,11 @@ FRAME_RATE_HZ = 50.0  # shape frames for drawing (Rerun, plots)
 
 
 class Modal:
-    """The FE model projected on its first ``n_modes`` clamped modes (all arrays modal)."""
+    """The FE model projected on its first ``n_modes`` clamped modes (all arrays modal);
+    ``beta``: structural damping ``C = beta K`` (:func:`flexsim.fe.structural_damping_beta`),
+    modal ``beta Omega^2``."""
 
-    def __init__(self, model: fe.FEModel, n_modes: int):
+    def __init__(self, model: fe.FEModel, n_modes: int, beta: float = 0.0):
         n_modes = min(n_modes, model.n_dof)
         omega, phi = eigen.natural_frequencies(model.M, model.K, n_modes)
         self.model = model
@@ -56,6 +58,7 @@ class Modal:
         self.tip = phi[model.tip_w]                      # (m,)
         self.c = model.c_nm_per_v
         self.J = model.hub_inertia_kg_m2 + model.D
+        self.structural = beta * self.k
 
     def damping(self, k_L, k_A, active) -> np.ndarray:
         """Modal feedback damping of the unsaturated channels ``active`` (bool (p,))."""
@@ -91,7 +94,7 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
     T = cfg.sim.duration_s if duration_s is None else duration_s
     n_steps = int(round(T / h))
     model = fe.assemble(cfg)
-    md = Modal(model, cfg.sim.fe_modes)
+    md = Modal(model, cfg.sim.fe_modes, fe.structural_damping_beta(cfg))
     m, p = md.omega.size, md.b.shape[0]
     kp, kv = cfg.hub.kp_nm_per_rad, cfg.hub.kv_nms_per_rad
     prescribed = cfg.maneuver.mode == "prescribed"
@@ -111,7 +114,7 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
         key = active.tobytes()
         if key not in cache:
             Cq = np.zeros((nq, nq))
-            Cq[:m, :m] = md.damping(k_L, k_A, active)
+            Cq[:m, :m] = md.damping(k_L, k_A, active) + md.structural
             if not prescribed:
                 Cq[m, m] = kv
             cache[key] = _discretise(Mq, Cq, Kq, h) + (Cq,)

@@ -324,6 +324,19 @@ def findings(cfg, res, recon, cont, chain_rows, stable_rows, hub, sweeps, robust
                "phase near mode 4, where the velocity feedback turns into excitation; without "
                "them (2-tap difference) it is the modes above the Nyquist rate that the hold "
                "destabilises instead.")
+    exp = experiment_config(cfg)
+    k_l, k_a = gains(cfg, "composite")
+    damped = closed_loop(exp, k_l, k_a, n_modes=N_MODES)
+    out.append(f"What makes the experiment scenario stable: the link's own damping. Section 5.3 "
+               f"says the hub-only vibration died out in {cfg.actuation.hub_only_decay_s:g} s; "
+               f"read as a {cfg.actuation.hub_only_decay_factor:g}-fold fall, mode 1 has "
+               f"zeta_1 = {exp.beam.structural_damping_ratio:.4f}, which the experiment scenario "
+               "gives the link as stiffness-proportional damping (zeta_k = zeta_1 omega_k / "
+               "omega_1, so it damps the higher modes most). With it the sampled composite loop "
+               f"at Table 4.2's gains has spectral radius {damped.spectral_radius:.4f} "
+               f"({'stable' if damped.stable else 'NOT stable'}); mode decay rates "
+               + ", ".join(f"{x:.3f}" for x in damped.decay_1_s[:4]) + " 1/s for modes 1-4. "
+               "The undamped analyses below show why it cannot be stable without damping.")
     d = {v: m.decay_1_s[2] for name, v, m, _ in sweeps if name == "delay"}
     f = {v: m.decay_1_s[2] for name, v, m, _ in sweeps if name == "filter order"}
     out.append("Cost in damping (section 4, composite gains): mode 3 decays at "
@@ -417,7 +430,9 @@ def write_page(cfg, exp_cfg, res, recon, cont, cont_low, omega, chain_rows, scal
     w("- Not modelled: the DAQ's 16 values per frame as such (a zone gives one bend value; twist "
       "is zero, App. B), the sensor's 120 Hz frame clock apart from the loop's, the motor's "
       "electrical lag and viscous drag in the loop (`flexsim.actuation.HubMotor` models them; the "
-      "scenario uses only its torque limit, see section 6), structural damping of the link.")
+      "scenario uses only its torque limit, see section 6), and any structural damping but the "
+      "identified stiffness-proportional one (the real link's fixtures and friction are not "
+      "modelled as such).")
     w("")
     w("## 1. Ideal vs realistic, each controller")
     w("")

@@ -120,7 +120,7 @@ def test_hub_only_experiment_with_exact_encoder_and_no_limit_is_the_ideal_run():
     base = CLEAN + ["sim.duration_s=3.0", "maneuver.rise_time_s=2.0",
                     "actuation.slew_time_s=2.0", "actuation.motor_current_limit_a=1e9"]
     cfg = config.load(None, base + ["sensing.sample_rate_hz=2000.0"])
-    ideal = simulate.simulate(cfg, "hub")
+    ideal = simulate.simulate(experiment_config(cfg), "hub")  # the same (damped) link
     exp = simulate.simulate(cfg, "hub", scenario="experiment")
     np.testing.assert_allclose(exp.tip_deflection_m, ideal.tip_deflection_m, rtol=0, atol=1e-12)
     np.testing.assert_allclose(exp.hub_angle_rad, ideal.hub_angle_rad, rtol=0, atol=1e-12)
@@ -128,6 +128,43 @@ def test_hub_only_experiment_with_exact_encoder_and_no_limit_is_the_ideal_run():
     slow = simulate.simulate(config.load(None, base), "hub", scenario="experiment")
     assert len(slow.sensed["t_s"]) == 301
     assert np.max(np.abs(slow.hub_angle_rad - ideal.hub_angle_rad)) > 1e-6
+
+
+def test_experiment_link_damping_is_identified_from_the_22_s_decay():
+    # Section 5.3: the hub-only vibration died out in 22 s. Read as a tenfold fall, mode 1 of
+    # the experiment's link decays at zeta_1 omega_1 = ln(10) / 22 s; the chain's hinge damping
+    # beta k_j must give exactly that decay to mode 1 of the hub-locked chain (stiffness-
+    # proportional damping keeps the undamped mode shapes: a_1 = -zeta_1 omega_1 - the tiny
+    # change of frequency; 1e-3 covers the chain's frequency match and the zeta^2 term).
+    import mujoco
+
+    from flexsim import chain, crosscheck
+    from flexsim.sensing.loop import experiment_damping_ratio
+
+    cfg = config.defaults()
+    assert cfg.beam.structural_damping_ratio == 0.0  # the ideal link has none (Chapter 4)
+    exp = experiment_config(cfg)
+    zeta = experiment_damping_ratio(cfg)
+    assert exp.beam.structural_damping_ratio == zeta
+    omega_1 = crosscheck.mass_matrix_frequencies(chain.build_model(exp, True, True)[0], 1)[0]
+    assert zeta * omega_1 == pytest.approx(math.log(10) / 22.0, rel=1e-3)
+    model, _ = chain.build_model(exp, True, True)
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    M = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, M)
+    dm = eigen.damped_modes(M, np.diag(model.dof_damping), np.diag(model.jnt_stiffness), 1)
+    assert -dm.a[0] == pytest.approx(math.log(10) / 22.0, rel=1e-3)
+
+
+def test_experiment_composite_is_stable_on_the_damped_link():
+    # Issue 6's done-when, in the linear analysis of the sampled loop: Table 4.2's composite
+    # gains on the link damped as identified are stable (spectral radius < 1), while on the
+    # undamped link (test above) they are not.
+    cfg = config.defaults()
+    k_L = np.array([p.k_L for p in cfg.patches])
+    k_A = np.array([p.k_A for p in cfg.patches])
+    assert closed_loop(experiment_config(cfg), k_L, k_A, n_modes=10).stable
 
 
 def test_experiment_scenario_on_the_fe_model_is_a_one_line_usage_error():
@@ -195,3 +232,17 @@ def test_linear_analysis_describes_the_loop_the_classes_run():
     rate = (norms[200] / norms[100]) ** (1 / 100)
     rho = closed_loop(cfg, law.k_L, law.k_A, n_modes=n).spectral_radius
     assert rate == pytest.approx(rho, rel=1e-2)
+
+
+def test_cli_experiment_composite_runs_stable_with_the_default_chain():
+    # Issue 6's done-when, end to end: the default sensing chain, the experiment's damped link,
+    # Table 4.2's composite gains; exit 0 and "stable": true (no divergence, no voltage held at
+    # the limit over the last 10 % of the run).
+    import json
+
+    r = subprocess.run([sys.executable, "-m", "flexsim", "simulate", "--scenario", "experiment",
+                        "--controller", "composite", "--json"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    assert out["stable"] is True and out["scenario"] == "experiment"
+    assert out["tip_rms_after_slew_m"] < 1e-3

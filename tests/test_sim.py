@@ -71,6 +71,18 @@ def test_mujoco_matches_fe_hub_only():
     assert np.sqrt(np.mean(diff**2)) < 0.05 * fe.metrics.tip_peak_m
 
 
+def test_structural_damping_is_the_same_in_both_models():
+    """With beam.structural_damping_ratio (C = beta K: hinge damping beta k_j in the chain,
+    beta Omega^2 in the FE modes) the two models still agree on the hub-only slew (5 % of the
+    peak, as undamped), and the damping is really there: the post-slew RMS falls."""
+    cfg = short_cfg("beam.structural_damping_ratio=0.05")
+    mj, fe = simulate(cfg, "hub", "mujoco"), simulate(cfg, "hub", "fe")
+    diff = mj.tip_deflection_m - fe.tip_deflection_m
+    assert np.sqrt(np.mean(diff**2)) < 0.05 * fe.metrics.tip_peak_m
+    undamped = simulate(short_cfg(), "hub", "fe")
+    assert fe.metrics.tip_rms_after_slew_m < 0.8 * undamped.metrics.tip_rms_after_slew_m
+
+
 def test_models_agree_on_composite_voltages(composite_runs):
     """Peak voltages of the composite law agree within 5 % between the FE model and the chain
     with patch edges at segment midpoints (chain.layout = "midpoints", whose PZT damping matches

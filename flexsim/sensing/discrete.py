@@ -18,7 +18,8 @@ The continuous-time damping of each mode is ``-Re log(lambda) / T`` of the eigen
 eigenvector lies most in that mode (energy overlap, Hungarian assignment). Left out: the
 amplifier's first-order lag (at the default 500 Hz, about 1 degree of phase at mode 4, 10.6 Hz),
 saturation, noise and quantisation. ``modal_damping`` gives every mode the damping ratio zeta
-(``2 zeta omega`` in the modal equations); the FE and MuJoCo models themselves have none.
+(``2 zeta omega`` in the modal equations), on top of the link's own structural damping
+``beam.structural_damping_ratio`` (stiffness-proportional, none by default).
 """
 
 from __future__ import annotations
@@ -89,8 +90,9 @@ def closed_loop(cfg: Config, k_L, k_A, n_modes: int = 10, sensing: str = "tape",
         np.vstack([model.l @ phi, model.b @ phi])
     ny = 2 * p
     # Plant, exact ZOH discretisation over T.
-    F = np.block([[np.zeros((m, m)), np.eye(m)],
-                  [-np.diag(omega**2), -np.diag(2 * modal_damping * omega)]])
+    # Modal damping: the study's uniform ratio, plus the link's structural C = beta K.
+    damp = 2 * modal_damping * omega + fe.structural_damping_beta(cfg) * omega**2
+    F = np.block([[np.zeros((m, m)), np.eye(m)], [-np.diag(omega**2), -np.diag(damp)]])
     G = np.vstack([np.zeros((m, p)), phi.T @ model.patch_force_per_volt.T])
     big = scipy.linalg.expm(np.block([[F, G], [np.zeros((p, 2 * m + p))]]) * T)
     Ad, Bd = big[:2 * m, :2 * m], big[:2 * m, 2 * m:]
