@@ -36,6 +36,7 @@ of its ends) and the L signal ``l_i^T d'`` with ``l_i`` selecting ``w(e_i) - w(s
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -260,6 +261,21 @@ def assemble(cfg: Config, max_element_m: float | None = None) -> FEModel:
     )
 
 
+def clamped_frequencies(cfg: Config, n_modes: int) -> np.ndarray:
+    """First ``n_modes`` natural frequencies (rad/s) of ``cfg``'s link clamped at a locked hub,
+    mesh of ``sim.fe_elements`` (flexibility form, accurate to round-off: see
+    :func:`flexsim.eigen.natural_frequencies`). Cached per configuration (a Config is frozen)."""
+    return _clamped_frequencies(cfg, n_modes).copy()
+
+
+@functools.lru_cache(maxsize=32)
+def _clamped_frequencies(cfg: Config, n_modes: int) -> np.ndarray:
+    from .eigen import natural_frequencies
+
+    model = assemble(cfg)
+    return natural_frequencies(model.M, model.K, n_modes)[0]
+
+
 def structural_damping_beta(cfg: Config) -> float:
     """Stiffness-proportional structural damping ``C = beta K``, s: ``beta = 2 zeta / omega_1``
     with ``zeta = beam.structural_damping_ratio`` and omega_1 the FE model's first clamped mode,
@@ -270,8 +286,4 @@ def structural_damping_beta(cfg: Config) -> float:
     zeta = cfg.beam.structural_damping_ratio
     if zeta == 0.0:
         return 0.0
-    from .eigen import natural_frequencies
-
-    model = assemble(cfg)
-    return 2.0 * zeta / float(natural_frequencies(model.M, model.K, 1)[0][0])
-
+    return 2.0 * zeta / float(clamped_frequencies(cfg, 1)[0])

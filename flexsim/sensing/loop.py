@@ -158,10 +158,9 @@ def experiment_damping_ratio(cfg: Config) -> float:
     a = cfg.actuation
     if a.hub_only_decay_s == 0.0:
         return cfg.beam.structural_damping_ratio
-    from .. import eigen, fe
+    from .. import fe
 
-    model = fe.assemble(cfg)
-    omega_1 = float(eigen.natural_frequencies(model.M, model.K, 1)[0][0])
+    omega_1 = float(fe.clamped_frequencies(cfg, 1)[0])
     return math.log(a.hub_only_decay_factor) / (omega_1 * a.hub_only_decay_s)
 
 
