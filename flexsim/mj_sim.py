@@ -24,13 +24,15 @@ Per step (``sim.timestep_s``, the chain's integrator, ``implicitfast`` by defaul
   arms of the undeformed chain (:func:`l_matrix`); its relative error is of the order of the
   squared hinge angles (1e-8 here), checked against the chain's sensors in the tests.
 
-Logged per step: qpos, qvel, actuator forces (the voltages actually applied, V) and MuJoCo's
-energies (``mjENBL_ENERGY``: kinetic, and spring potential = strain energy); shapes and the tip
-are computed afterwards, exactly, from the planar kinematics of the chain (:func:`planar_nodes`).
+Logged per step: qpos, qvel and actuator forces (the voltages actually applied, V). Shapes, the
+tip, the kinetic energy (:func:`planar_kinetic_energy`, equal to MuJoCo's ``mj_energyVel``) and
+the strain energy (the hinge springs' ``1/2 k q^2``) are computed afterwards, exactly, from the
+planar kinematics of the chain (:func:`planar_nodes`).
 """
 
 from __future__ import annotations
 
+import copy
 import functools
 import os
 
@@ -40,10 +42,12 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import mujoco  # noqa: E402
 
-from . import chain  # noqa: E402
+from . import _jit, chain  # noqa: E402
 from .maneuver import Profile  # noqa: E402
 
 FRAME_RATE_HZ = 50.0
+CHECK_EVERY = 200  # steps between divergence checks
+PROGRESS_EVERY = 1000  # steps between progress reports
 PRESCRIBED_ARMATURE_FACTOR = 1.0e4
 
 
@@ -78,11 +82,18 @@ def _params(cfg):
     return chain.chain_params(cfg)
 
 
+@functools.lru_cache(maxsize=8)
+def _compiled(cfg):
+    """The compiled chain of ``cfg`` (building the MJCF takes ~50 ms), cached: callers copy it."""
+    return chain.build_model(cfg, params=_params(cfg))
+
+
 def prepare(cfg, law):
     """Build the chain and wire ``law`` into it. Returns ``(model, data, signals, extras)``."""
-    model, info = chain.build_model(cfg, params=_params(cfg))
+    model, info = _compiled(cfg)
+    model = copy.copy(model)  # a deep copy of the mjModel: prepare edits it below
     model.opt.timestep = cfg.sim.timestep_s
-    model.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
+    _skip_unused_stages(model)
     sig = chain.ChainSignals(model)
     c = info.moment_constant_nm_per_v
     for i, aid in enumerate(sig.pzt_actuator_ids):
@@ -91,6 +102,7 @@ def prepare(cfg, law):
     hub_joint = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "hub")
     hub_dof = model.jnt_dofadr[hub_joint]
     armature = 0.0
+    kinetic = planar_kinetic_energy(model)  # before the prescribed mode's armature
     if cfg.maneuver.mode == "prescribed":
         d0 = mujoco.MjData(model)
         mujoco.mj_forward(model, d0)
@@ -108,7 +120,8 @@ def prepare(cfg, law):
     return model, data, sig, {"info": info, "lmat": lmat, "c": c, "hub_dof": hub_dof,
                               "hub_qpos": model.jnt_qposadr[hub_joint], "armature": armature,
                               "tendon_w": _tendon_matrix(model, tendons), "gain": gain,
-                              "dof_q": _dof_qpos(model)}
+                              "dof_q": _dof_qpos(model), "kinetic": kinetic,
+                              "stiffness": model.jnt_stiffness[model.dof_jntid[sig.hinge_qvel]]}
 
 
 def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
@@ -147,40 +160,59 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
     qpos = np.zeros((n_steps + 1, model.nq))
     qvel = np.zeros((n_steps + 1, model.nv))
     force = np.zeros((n_steps + 1, model.nu))
-    energy = np.zeros((n_steps + 1, 2))
+    v_l = np.zeros((n_steps + 1, len(pz)))
     qacc_hub = np.zeros(n_steps + 1)
     stable, message, last = True, "", n_steps
-    length = cfg.beam.length_m
-    for n in range(n_steps + 1):
-        if prescribed:
-            data.qpos[hub_q] = th_d[n]
-            data.qvel[hub_dof] = th_d1[n]
-            data.qfrc_applied[hub_dof] = arm * th_d2[n]
+    # The loop is the run's hot path (scripts/bench.py): compiled where Numba is there
+    # (flexsim._jit), else in Python with views of MjData bound once. Either way nothing is done
+    # in it that can be done afterwards (energies, shapes, signals come from the states).
+    d_qpos, d_qvel, d_ctrl, d_force = data.qpos, data.qvel, data.ctrl, data.actuator_force
+    step = mujoco.mj_step
+    kernel = _jit.step_range if sampled is None else None
+    if kernel is not None:
+        pz_arr = np.asarray(pz, np.int64)
+        jit_args = (prescribed, th_d, th_d1, th_d2, float(arm), int(hub_q), int(hub_dof),
+                    int(hub_act), d_qpos, d_qvel, d_ctrl, d_force, data.qfrc_applied, data.qacc,
+                    qpos, qvel, force, v_l, qacc_hub, l_part.s_full, l_part.gain, l_part.h_gain,
+                    np.asarray(ex["dof_q"], np.int64), pz_arr, l_part.v_max, use_l, True)
+    l_step = l_part.bind(data, v_l) if use_l and kernel is None else None
+    n = 0
+    while n <= n_steps:
+        end = min(n_steps + 1, (n // CHECK_EVERY + 1) * CHECK_EVERY)
+        if kernel is not None:
+            kernel(model._address, data._address, n, end, *jit_args)
         else:
-            data.ctrl[hub_act] = th_d[n]
-        if sampled is not None:
-            hub_ctrl, data.ctrl[pz] = sampled.control(t_all[n], data)
-            if not prescribed:
-                data.ctrl[hub_act] = hub_ctrl
-        qpos[n] = data.qpos
-        qvel[n] = data.qvel
-        mujoco.mj_step(model, data)
-        force[n] = data.actuator_force
-        if use_l:
-            force[n, pz] += l_part(data, force[n, pz])
-        energy[n] = data.energy
-        qacc_hub[n] = data.qacc[hub_dof]
-        if n % 200 == 199 or n == n_steps:
-            if not np.all(np.isfinite(data.qvel)) or np.max(np.abs(data.qpos[hq])) > 1.0:
-                stable, last = False, n
-                message = (f"MuJoCo run diverged at t = {t_all[n]:.4g} s: a hinge angle exceeds "
-                           f"1 rad or the state is not finite; series kept up to there"
-                           + _step_hint(model, h))
-                break
-            if progress is not None and n % 1000 == 999:
-                progress(1000)
+            for k in range(n, end):
+                if prescribed:
+                    d_qpos[hub_q] = th_d[k]
+                    d_qvel[hub_dof] = th_d1[k]
+                    data.qfrc_applied[hub_dof] = arm * th_d2[k]
+                else:
+                    d_ctrl[hub_act] = th_d[k]
+                if sampled is not None:
+                    hub_ctrl, d_ctrl[pz] = sampled.control(t_all[k], data)
+                    if not prescribed:
+                        d_ctrl[hub_act] = hub_ctrl
+                qpos[k] = d_qpos
+                qvel[k] = d_qvel
+                step(model, data)
+                force[k] = d_force
+                if l_step is not None:
+                    l_step(k)
+                if prescribed:
+                    qacc_hub[k] = data.qacc[hub_dof]
+        n = end
+        if not np.all(np.isfinite(d_qvel)) or np.max(np.abs(d_qpos[hq])) > 1.0:
+            stable, last = False, end - 1
+            message = (f"MuJoCo run diverged at t = {t_all[last]:.4g} s: a hinge angle exceeds "
+                       f"1 rad or the state is not finite; series kept up to there"
+                       + _step_hint(model, h))
+            break
+        if progress is not None and end % PROGRESS_EVERY == 0:
+            progress(PROGRESS_EVERY)
     sl = slice(0, last + 1)
-    qpos, qvel, force, energy = qpos[sl], qvel[sl], force[sl], energy[sl]
+    qpos, qvel, force = qpos[sl], qvel[sl], force[sl]
+    force[:, pz] += v_l[sl]
     t = t_all[sl]
     nodes = ex["info"].params.nodes_m
     hinge_q = qpos[:, hq]
@@ -189,12 +221,12 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
     l_sig = qvel[:, hv] @ lmat.T
     th, thd = qpos[:, hub_q], qvel[:, hub_dof]
     kp = cfg.hub.kp_nm_per_rad
+    kin = ex["kinetic"](qpos, qvel)  # the link's own: without the prescribed mode's armature
+    strain = 0.5 * np.sum(ex["stiffness"] * hinge_q**2, axis=1)
     if prescribed:
         torque = arm * (th_d2[sl] - qacc_hub[sl])
-        kin = energy[:, 1] - 0.5 * arm * thd**2
     else:
         torque = force[:, hub_act]
-        kin = energy[:, 1]
     dth = th - th_d[sl]
     tip = planar_nodes(nodes, hinge_q)[:, -1, :]
     frame_every = max(1, int(round(1.0 / (FRAME_RATE_HZ * h))))
@@ -203,7 +235,7 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
         "t_s": t, "hub_angle_rad": th, "hub_rate_rad_s": thd, "hub_ref_rad": th_d[sl],
         "hub_torque_nm": torque, "tip_deflection_m": tip[:, 1],
         "voltage_v": volt, "a_signal_rad_s": a_sig, "l_signal_m_s": l_sig,
-        "kinetic_j": kin, "strain_j": energy[:, 0], "hub_spring_j": 0.5 * kp * dth**2,
+        "kinetic_j": kin, "strain_j": strain, "hub_spring_j": 0.5 * kp * dth**2,
         "hub_power_w": thd * torque, "pzt_power_w": c * np.sum(volt * a_sig, axis=1),
         "hub_spring_rate_w": kp * dth * (thd - th_d1[sl]),
         "frame_t_s": t[fi], "frame_nodes_hub_m": planar_nodes(nodes, hinge_q[fi]),
@@ -214,6 +246,77 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
     if sampled is not None:
         out["sensed"] = sampled.series()
     return out
+
+
+def _skip_unused_stages(model) -> None:
+    """Switch off what the run never reads, for speed (about 1 us of a 7 us step): sensors (the
+    loop reads the state, the signals are computed from it afterwards) and, where the model has
+    nothing they could act on, collisions and the constraint solver. No physics changes."""
+    off = mujoco.mjtDisableBit
+    model.opt.disableflags |= int(off.mjDSBL_SENSOR)
+    if not (model.geom_contype.any() or model.geom_conaffinity.any()):
+        model.opt.disableflags |= int(off.mjDSBL_CONTACT)
+    if (model.neq == 0 and not model.jnt_limited.any() and not model.tendon_limited.any()
+            and not model.dof_frictionloss.any() and not model.tendon_frictionloss.any()):
+        model.opt.disableflags |= int(off.mjDSBL_CONSTRAINT)
+
+
+def planar_kinetic_energy(model):
+    """``kinetic(qpos, qvel)``: the kinetic energy (J) of every state of a run, (T, nq), (T, nv)
+    -> (T,), exactly as MuJoCo's ``mj_energyVel`` gives it (tests), but vectorised over time.
+
+    The chain is a serial planar linkage: body k >= 1 carries one hinge about z at its origin, so
+    its angle is phi_k = sum_{i<=k} q_i, its rate Omega_k = sum_{i<=k} q_i', and its centre of
+    mass c_k moves at z x (Omega_k c_k - sum_{i<=k} q_i' o_i) (o_i: hinge i's position): two
+    cumulative sums instead of a mass matrix per state. Raises ValueError on any other tree."""
+    nb = model.nbody
+    ok = (model.njnt == nb - 1 and model.nv == model.nq == nb - 1
+          and np.all(model.jnt_type == mujoco.mjtJoint.mjJNT_HINGE)
+          and np.array_equal(model.jnt_bodyid, np.arange(1, nb))
+          and np.array_equal(model.body_parentid[1:], np.arange(nb - 1))
+          and np.allclose(model.jnt_axis, [0, 0, 1]) and np.allclose(model.jnt_pos, 0)
+          and np.allclose(model.body_quat[1:], [1, 0, 0, 0]) and np.allclose(model.body_pos[:, 2], 0))
+    if not ok:
+        raise ValueError("planar_kinetic_energy: the model is not a serial chain of z hinges")
+    pos = model.body_pos[1:, :2].copy()       # o_k - o_{k-1} in body k-1's frame
+    com = model.body_ipos[1:, :2].copy()      # c_k - o_k in body k's frame
+    mass = model.body_mass[1:].copy()
+    izz = np.empty(nb - 1)
+    for k in range(1, nb):
+        rot = np.zeros(9)
+        mujoco.mju_quat2Mat(rot, model.body_iquat[k])
+        rot = rot.reshape(3, 3)
+        izz[k - 1] = (rot @ np.diag(model.body_inertia[k]) @ rot.T)[2, 2]
+    armature = model.dof_armature.copy()
+
+    def kinetic(qpos, qvel):
+        if _jit.kinetic is not None:
+            q, w = np.atleast_2d(np.asarray(qpos, float)), np.atleast_2d(np.asarray(qvel, float))
+            out = np.empty(len(q))
+            _jit.kinetic(np.ascontiguousarray(q), np.ascontiguousarray(w), pos, com, mass, izz,
+                         armature, out)
+            return out
+        # Bodies along the first axis (cumulative sums over bodies run across whole rows).
+        q = np.ascontiguousarray(np.atleast_2d(qpos).T)
+        w = np.ascontiguousarray(np.atleast_2d(qvel).T)
+        # |v| is the same in any frame turned by a fixed angle at each instant: use the hub's
+        # (hub angle dropped), which is also where the trigonometry is cheapest.
+        phi = np.cumsum(q, axis=0)
+        phi -= q[:1]
+        cos, sin = np.cos(phi), np.sin(phi)
+        ox = np.empty_like(phi)
+        oy = np.empty_like(phi)
+        ox[0], oy[0] = pos[0, 0], pos[0, 1]
+        ox[1:] = cos[:-1] * pos[1:, :1] - sin[:-1] * pos[1:, 1:]
+        oy[1:] = sin[:-1] * pos[1:, :1] + cos[:-1] * pos[1:, 1:]
+        np.cumsum(ox, axis=0, out=ox)
+        np.cumsum(oy, axis=0, out=oy)
+        omega = np.cumsum(w, axis=0)
+        vx = omega * (ox + cos * com[:, :1] - sin * com[:, 1:]) - np.cumsum(w * ox, axis=0)
+        vy = omega * (oy + sin * com[:, :1] + cos * com[:, 1:]) - np.cumsum(w * oy, axis=0)
+        return 0.5 * (mass @ (vx * vx + vy * vy) + izz @ omega**2 + armature @ w**2)
+
+    return kinetic
 
 
 def omega_max(model) -> float:
@@ -273,7 +376,8 @@ class LPart:
 
     ``l_part(data, v_a)`` takes the A-part voltages MuJoCo just applied (p,), corrects
     ``data.qvel`` and ``data.qpos`` and returns the L-part voltages V_L (p,) with the sum
-    ``v_a + V_L`` clipped to +-v_max."""
+    ``v_a + V_L`` clipped to +-v_max. :meth:`bind` gives the same update as a closure for the
+    run loop, with fewer array operations per step."""
 
     def __init__(self, model, sig, ex, law):
         k_L = np.asarray(law.k_L, float)
@@ -288,6 +392,7 @@ class LPart:
         self.dof_q = ex["dof_q"]
         self.qpos_is_dof = model.nq == model.nv and np.array_equal(self.dof_q, np.arange(model.nv))
         self.v_max = float(law.v_max)
+        self.pzt_ids = np.asarray(sig.pzt_actuator_ids, int)
 
     def __call__(self, data, v_a: np.ndarray) -> np.ndarray:
         v_l = -(self.s_full @ data.qvel)
@@ -300,6 +405,37 @@ class LPart:
         else:
             data.qpos[self.dof_q] += self.h_gain @ v_l
         return v_l
+
+    def bind(self, data, log: np.ndarray):
+        """``apply(n)``: the update of :meth:`__call__` on ``data``, writing V_L into ``log[n]``.
+
+        While no voltage saturates (``|v_a + V_L|^2 <= v_max^2`` is enough, one dot product)
+        it is one matrix-vector product, ``[S; G S; h G S] qvel``, and two in-place
+        subtractions; otherwise it falls back to :meth:`__call__`."""
+        ids = self.pzt_ids
+        p, nv = len(ids), len(data.qvel)
+        if not self.qpos_is_dof or p == 0 or not np.array_equal(ids, np.arange(ids[0], ids[0] + p)):
+            return lambda n: log.__setitem__(n, self(data, data.actuator_force[ids]))
+        stacked = np.vstack([self.s_full, self.gain @ self.s_full, self.h_gain @ self.s_full])
+        y = np.empty(len(stacked))
+        y_l, y_v, y_q = y[:p], y[p:p + nv], y[p + nv:]
+        total = np.empty(p)
+        qvel, qpos = data.qvel, data.qpos
+        v_a = data.actuator_force[ids[0]:ids[0] + p]
+        dot, sub, neg = np.dot, np.subtract, np.negative
+        lim2 = self.v_max**2
+
+        def apply(n: int) -> None:
+            dot(stacked, qvel, out=y)
+            sub(v_a, y_l, out=total)
+            if dot(total, total) > lim2:
+                log[n] = self(data, v_a.copy())
+                return
+            sub(qvel, y_v, out=qvel)
+            sub(qpos, y_q, out=qpos)
+            neg(y_l, out=log[n])
+
+        return apply
 
 
 def step_once(model, data, sig, ex, law, profile, l_part: LPart | None = None) -> None:

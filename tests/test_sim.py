@@ -179,6 +179,7 @@ def test_mujoco_loop_signals_match_the_chain_sensors(path):
     root = __import__("pathlib").Path(__file__).resolve().parents[1]
     cfg = config.load(root / path if path else None)
     model, data, sig, ex = mj_sim.prepare(cfg, PztFeedback.from_config(cfg, "composite"))
+    model.opt.disableflags &= ~int(mujoco.mjtDisableBit.mjDSBL_SENSOR)  # the run skips them
     rng = np.random.default_rng(1)
     data.qvel[:] = 1e-2 * rng.normal(size=model.nv)
     data.qpos[:] = 1e-4 * rng.normal(size=model.nq)
