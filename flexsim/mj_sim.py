@@ -24,6 +24,9 @@ Per step (``sim.timestep_s``, the chain's integrator, ``implicitfast`` by defaul
   arms of the undeformed chain (:func:`l_matrix`); its relative error is of the order of the
   squared hinge angles (1e-8 here), checked against the chain's sensors in the tests.
 
+The loop runs compiled (:mod:`flexsim._jit`, Numba) unless the sampled experiment loop drives it
+or Numba is missing; the Python loop does the same steps (tested equal).
+
 Logged per step: qpos, qvel and actuator forces (the voltages actually applied, V). Shapes, the
 tip, the kinetic energy (:func:`planar_kinetic_energy`, equal to MuJoCo's ``mj_energyVel``) and
 the strain energy (the hinge springs' ``1/2 k q^2``) are computed afterwards, exactly, from the
@@ -170,11 +173,8 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
     step = mujoco.mj_step
     kernel = _jit.step_range if sampled is None else None
     if kernel is not None:
-        pz_arr = np.asarray(pz, np.int64)
-        jit_args = (prescribed, th_d, th_d1, th_d2, float(arm), int(hub_q), int(hub_dof),
-                    int(hub_act), d_qpos, d_qvel, d_ctrl, d_force, data.qfrc_applied, data.qacc,
-                    qpos, qvel, force, v_l, qacc_hub, l_part.s_full, l_part.gain, l_part.h_gain,
-                    np.asarray(ex["dof_q"], np.int64), pz_arr, l_part.v_max, use_l, True)
+        jit_args = kernel_args(data, sig, ex, l_part, prescribed, (th_d, th_d1, th_d2),
+                               (qpos, qvel, force, v_l, qacc_hub), use_l=use_l)
     l_step = l_part.bind(data, v_l) if use_l and kernel is None else None
     n = 0
     while n <= n_steps:
@@ -317,6 +317,20 @@ def planar_kinetic_energy(model):
         return 0.5 * (mass @ (vx * vx + vy * vy) + izz @ omega**2 + armature @ w**2)
 
     return kinetic
+
+
+def kernel_args(data, sig, ex, l_part: "LPart", prescribed: bool, reference, logs, *,
+                use_l: bool, log: bool = True) -> tuple:
+    """The arguments of the compiled loop (:data:`flexsim._jit.step_range`) after its model and
+    data addresses and step range: ``reference`` = (theta_d, theta_d', theta_d'') per step,
+    ``logs`` = (qpos, qvel, force, V_L, hub qacc) arrays it fills. ``use_l``/``log`` off leave
+    out the L part / the logging (``scripts/bench.py`` times the parts so)."""
+    th_d, th_d1, th_d2 = reference
+    return (bool(prescribed), th_d, th_d1, th_d2, float(ex["armature"]), int(ex["hub_qpos"]),
+            int(ex["hub_dof"]), int(sig.hub_actuator_id), data.qpos, data.qvel, data.ctrl,
+            data.actuator_force, data.qfrc_applied, data.qacc, *logs, l_part.s_full,
+            l_part.gain, l_part.h_gain, np.asarray(ex["dof_q"], np.int64),
+            np.asarray(sig.pzt_actuator_ids, np.int64), l_part.v_max, bool(use_l), bool(log))
 
 
 def omega_max(model) -> float:

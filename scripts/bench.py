@@ -1,15 +1,17 @@
 """Real-time factors of the default 12 s composite slew on each model, and where the time goes.
 
     .venv/bin/python scripts/bench.py [--repeat 3] [--set section.key=value ...]
+    FLEXSIM_JIT=0 .venv/bin/python scripts/bench.py     # the Python loop, for the ratio
 
 One core: BLAS threads are limited to 1 (MuJoCo steps on one thread anyway). For each model it
 times the whole run (``flexsim.simulate.simulate``, the simulated window is ``sim.duration_s``)
 and, separately on the same model, the loop's parts:
 
 - MuJoCo: ``build`` (chain parameters, tuning and compilation, once per configuration: cached
-  by later runs), ``physics`` (``mj_step`` alone, same steps), ``control`` (the run's loop
-  without its logging, minus physics: hub reference and the backward-Euler L part),
-  ``logging`` (the rest of the run: copying the state every step, the series computed after);
+  by later runs), ``physics`` (the hub reference and ``mj_step`` alone, same steps),
+  ``control`` (the run's loop without its logging, minus physics: the backward-Euler L part),
+  ``logging`` (the rest of the run: copying the state every step, the series computed after).
+  The parts are timed on the loop the run uses: compiled (:mod:`flexsim._jit`) or Python;
 - FE: ``physics`` (the exact exponential update alone), ``control`` (feedback demand and
   saturation, the same number of times), ``logging`` (the rest).
 
@@ -32,7 +34,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import numpy as np  # noqa: E402
 
 from controllers import PztFeedback  # noqa: E402
-from flexsim import config, fe, fe_sim, maneuver, mj_sim  # noqa: E402
+from flexsim import _jit, config, fe, fe_sim, maneuver, mj_sim  # noqa: E402
 from flexsim.simulate import simulate  # noqa: E402
 
 
@@ -46,36 +48,44 @@ def best(fn, repeat):
 
 
 def bench_mujoco(cfg, repeat):
+    """The run, and its loop's parts timed on the loop the run uses (compiled or Python)."""
     import mujoco
 
     law = PztFeedback.from_config(cfg, "composite")
     profile = maneuver.build(cfg)
     mj_sim._params.cache_clear()
+    mj_sim._compiled.cache_clear()
     build = best(lambda: mj_sim.prepare(cfg, law), 1)
     total = best(lambda: simulate(cfg, "composite", "mujoco"), repeat)
     model, data, sig, ex = mj_sim.prepare(cfg, law)
     n = int(round(cfg.sim.duration_s / cfg.sim.timestep_s)) + 1
-    ref = profile.angle(np.arange(n) * cfg.sim.timestep_s)
-    hub = sig.hub_actuator_id
-
-    def physics():
-        mujoco.mj_resetData(model, data)
-        for k in range(n):
-            data.ctrl[hub] = ref[k]
-            mujoco.mj_step(model, data)
-
-    pz = sig.pzt_actuator_ids
+    t = np.arange(n) * cfg.sim.timestep_s
+    ref = (profile.angle(t), profile.rate(t), profile.accel(t))
     l_part = mj_sim.LPart(model, sig, ex, law)
+    kernel = _jit.step_range
+    if kernel is not None:
+        logs = (np.zeros((n, model.nq)), np.zeros((n, model.nv)), np.zeros((n, model.nu)),
+                np.zeros((n, len(law.k_L))), np.zeros(n))
 
-    def with_control():  # the loop of mj_sim.run without its logging
-        mujoco.mj_resetData(model, data)
-        for k in range(n):
-            data.ctrl[hub] = ref[k]
-            mujoco.mj_step(model, data)
-            l_part(data, data.actuator_force[pz])
+        def loop(use_l):
+            args = mj_sim.kernel_args(data, sig, ex, l_part, False, ref, logs, use_l=use_l,
+                                      log=False)
+            mujoco.mj_resetData(model, data)
+            kernel(model._address, data._address, 0, n, *args)
+    else:
+        hub = sig.hub_actuator_id
 
-    phys = best(physics, repeat)
-    ctrl = max(0.0, best(with_control, repeat) - phys)
+        def loop(use_l):
+            mujoco.mj_resetData(model, data)
+            apply = l_part.bind(data, np.zeros((n, len(law.k_L))))  # as mj_sim.run's loop
+            for k in range(n):
+                data.ctrl[hub] = ref[0][k]
+                mujoco.mj_step(model, data)
+                if use_l:
+                    apply(k)
+
+    phys = best(lambda: loop(False), repeat)  # hub reference and mj_step: the physics
+    ctrl = max(0.0, best(lambda: loop(True), repeat) - phys)
     return {"build": build, "total": total, "physics": phys, "control": ctrl,
             "logging": max(0.0, total - phys - ctrl)}
 
@@ -127,6 +137,8 @@ def main() -> int:
     print(f"default slew: {cfg.maneuver.angle_deg:g} deg {cfg.maneuver.profile} over "
           f"{cfg.maneuver.rise_time_s:g} s, window {cfg.sim.duration_s:g} s, h = "
           f"{cfg.sim.timestep_s:g} s, composite controller, one core; best of {args.repeat}")
+    loop = "compiled (numba)" if _jit.step_range is not None else f"Python ({_jit.REASON})"
+    print(f"MuJoCo loop: {loop}")
     print(f"{'model':<7} {'real-time x':>11} {'run s':>7} {'physics':>8} {'control':>8} "
           f"{'logging':>8} {'build s':>8}")
     for name, fn in (("mujoco", bench_mujoco), ("fe", bench_fe)):
