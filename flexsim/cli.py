@@ -13,6 +13,7 @@ import importlib
 import os
 import pkgutil
 import sys
+from pathlib import Path
 
 os.environ.setdefault("MUJOCO_GL", "egl")  # before anything imports mujoco
 
@@ -30,7 +31,23 @@ def add_config_arguments(p: argparse.ArgumentParser) -> None:
                    default=[], help="override one key (repeatable), value in TOML syntax")
 
 
-def config_from_args(args: argparse.Namespace) -> Config:
+# The thesis's L-type case (Table 4.2, L-type column): one patch pair at the tip. Its A-type and
+# composite cases are the three patches of the defaults, where L-type feedback alone is unstable
+# (docs/simulation.md), so without --config the L controller runs on this layout.
+L_TYPE_CONFIG = Path(__file__).resolve().parents[1] / "configs" / "ltype_tip.toml"
+
+
+def config_from_args(args: argparse.Namespace, controller: str | None = None) -> Config:
+    """The configuration of ``--config`` and ``--set``; for ``controller == "L"`` without
+    ``--config``, :data:`L_TYPE_CONFIG` (the same ``--set`` apply), with a note on stderr."""
+    if controller == "L" and not args.config:
+        if not L_TYPE_CONFIG.exists():
+            raise UsageError(f"--controller L without --config uses the thesis's L-type layout "
+                             f"{str(L_TYPE_CONFIG)!r}, which is missing: pass --config")
+        print(f"flexsim: --controller L runs the thesis's L-type case, one patch at the tip "
+              f"({L_TYPE_CONFIG.relative_to(L_TYPE_CONFIG.parents[1])}); give --config to run "
+              f"it on another layout", file=sys.stderr)
+        return load(L_TYPE_CONFIG, args.overrides)
     return load(args.config, args.overrides)
 
 

@@ -157,7 +157,7 @@ def test_cli_json_and_csv(tmp_path, capsys):
     for col in ("t_s", "hub_angle_rad", "tip_deflection_m", "voltage_pzt1_v", "voltage_pzt2_v",
                 "voltage_pzt3_v"):
         assert col in header
-    assert len(lines) == 1 + round(1.0 / 5e-4) + 1
+    assert len(lines) == 1 + round(1.0 / config.defaults().sim.timestep_s) + 1
 
 
 def test_cli_bad_controller_is_a_usage_error(capsys):
@@ -188,3 +188,27 @@ def test_mujoco_loop_signals_match_the_chain_sensors(path):
                                rtol=1e-6)
     nodes = mj_sim.planar_nodes(ex["info"].params.nodes_m, data.qpos[sig.hinge_qpos][None])[0]
     np.testing.assert_allclose(nodes, sig.node_positions(data), atol=1e-15)
+
+
+@pytest.mark.parametrize("model", ["mujoco", "fe"])
+def test_cli_l_controller_without_config_runs_the_thesis_l_type_case(model, capsys):
+    """`flexsim simulate --controller L` on the defaults is the L-type column of Table 4.2 (one
+    patch at the tip, configs/ltype_tip.toml): stable, one voltage, and it says so on stderr."""
+    rc = main(["simulate", "--controller", "L", "--model", model, "--json",
+               "--set", "sim.duration_s=10.0", "--set", "maneuver.rise_time_s=6.0"])
+    cap = capsys.readouterr()
+    out = json.loads(cap.out)
+    assert rc == 0 and out["stable"] is True and out["controller"] == "L"
+    assert len(out["max_voltage_v"]) == 1 and 0 < out["max_voltage_v"][0] < 200
+    assert out["timestep_s"] == config.load("configs/ltype_tip.toml").sim.timestep_s
+    assert "configs/ltype_tip.toml" in cap.err
+
+
+def test_cli_l_controller_on_the_three_patches_is_reported_unstable(capsys):
+    """With --config naming the three-patch layout the L law runs there, where (2.46) allows
+    growth: the run is marked not stable, exit 1, with a message on stderr."""
+    rc = main(["simulate", "--controller", "L", "--model", "fe", "--json",
+               "--config", "configs/three_patch.toml", "--set", "sim.duration_s=20.0"])
+    cap = capsys.readouterr()
+    assert rc == 1 and json.loads(cap.out)["stable"] is False
+    assert "flexsim simulate:" in cap.err

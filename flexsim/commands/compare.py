@@ -17,12 +17,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..cli import UsageError, config_from_args
+from ..cli import L_TYPE_CONFIG, UsageError, config_from_args
 from ..config import load
 from ..simulate import simulate
 
 HELP = "run hub/L/A/composite on both models: table, PNG figures (Fig. 4.21 style), one .rrd"
-DEFAULT_L_CONFIG = Path(__file__).resolve().parents[2] / "configs" / "ltype_tip.toml"
 
 
 def add_arguments(p) -> None:
@@ -42,7 +41,7 @@ def cases(args):
     if args.l_config == "same":
         l_cfg = cfg
     else:
-        path = Path(args.l_config) if args.l_config else DEFAULT_L_CONFIG
+        path = Path(args.l_config) if args.l_config else L_TYPE_CONFIG
         if not path.exists():
             raise UsageError(f"--l-config {str(path)!r}: no such file (use 'same' for the main "
                              f"configuration)")

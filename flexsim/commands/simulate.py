@@ -15,7 +15,8 @@ HELP = "simulate one slew (hub PD + PZT control) and print its metrics"
 
 def add_arguments(p) -> None:
     p.add_argument("--controller", choices=CONTROLLERS, default="composite",
-                   help="PZT law: hub (hub PD only), L (2.45), A (2.43), composite (2.47)")
+                   help="PZT law: hub (hub PD only), L (2.45), A (2.43), composite (2.47); "
+                        "without --config, L runs the thesis's L-type case (configs/ltype_tip.toml)")
     p.add_argument("--model", choices=MODELS, default="mujoco", help="MuJoCo chain or FE model")
     p.add_argument("--scenario", choices=SCENARIOS, default="ideal",
                    help="ideal: continuous feedback of the true signals; experiment: the 22 s slew "
@@ -27,7 +28,7 @@ def add_arguments(p) -> None:
 
 
 def run(args) -> int:
-    cfg = config_from_args(args)
+    cfg = config_from_args(args, args.controller)
     if args.scenario == "experiment" and args.model != "mujoco":
         raise UsageError(f"--scenario experiment needs --model mujoco, not {args.model!r}")
     res = simulate(cfg, args.controller, args.model, scenario=args.scenario,
