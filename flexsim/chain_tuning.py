@@ -20,10 +20,7 @@ the discretisation error of the first K modes is removed. Segment inertias are l
 
 from __future__ import annotations
 
-import functools
-
 import numpy as np
-import scipy.linalg
 
 from . import fe
 from .config import Config, ConfigError
@@ -57,24 +54,11 @@ def chain_modes(M: np.ndarray, k: np.ndarray, n_modes: int):
 
 
 def fe_targets(cfg: Config, n_modes: int) -> np.ndarray:
-    """The FE model's first ``n_modes`` natural frequencies (rad/s), mesh of ``sim.fe_elements``
-    (cached per configuration: a Config is frozen and hashable).
-
-    Solved in flexibility form: with ``K = L L^T``, the largest eigenvalues ``1/omega^2`` of
-    ``L^-1 M L^-T``. The stiffness form (``eigh(K, M)``) carries a relative error of about
-    ``eps cond(K)`` ~ 1e-6 on the first mode here (cond(K) ~ 3e9 at 80 elements), which would
-    be most of a 1e-6 tuning tolerance; the flexibility form is accurate to ~1e-14.
-    """
-    return _fe_targets(cfg, n_modes).copy()
-
-
-@functools.lru_cache(maxsize=32)
-def _fe_targets(cfg: Config, n_modes: int) -> np.ndarray:
-    model = fe.assemble(cfg)
-    L = np.linalg.cholesky(model.K)
-    Li = scipy.linalg.solve_triangular(L, np.eye(len(L)), lower=True)
-    lam = np.linalg.eigvalsh(Li @ model.M @ Li.T)[::-1][:n_modes]
-    return 1.0 / np.sqrt(lam)
+    """The FE model's first ``n_modes`` natural frequencies (rad/s), mesh of ``sim.fe_elements``:
+    :func:`flexsim.fe.clamped_frequencies` (flexibility form, cached per configuration). The
+    stiffness form (``eigh(K, M)``) would carry a relative error of about ``eps cond(K)`` ~ 1e-6
+    on the first mode here (cond(K) ~ 3e9 at 80 elements), most of a 1e-6 tuning tolerance."""
+    return fe.clamped_frequencies(cfg, n_modes)
 
 
 ACCEPT_RESIDUAL = 1e-8  # largest accepted |omega/omega_FE - 1| when Gauss-Newton stalls

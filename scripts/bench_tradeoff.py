@@ -3,8 +3,8 @@ for several (sim.bodies, sim.timestep_s), and what each loses against the defaul
 
     .venv/bin/python scripts/bench_tradeoff.py [--repeat 2] [--write docs/speed.md]
 
-One core (BLAS threads limited to 1). The reference is the default chain (20 bodies, 0.5 ms);
-every other case keeps its step below its explicit-spring limit 2/omega_max (joint springs are
+One core (BLAS threads limited to 1). The reference is the default chain at a quarter of the
+default step (20 bodies, 0.25 ms); the default is 20 bodies at 1 ms. Every case keeps its step below its explicit-spring limit 2/omega_max (joint springs are
 explicit, docs/chain.md), which the short patch and tip segments set, so it falls only slowly
 with fewer bodies. Columns: real-time factor (simulated s / wall s,
 build excluded), the post-slew RMS tip deflection, its change against the reference, and the RMS
@@ -28,7 +28,7 @@ from controllers import PztFeedback  # noqa: E402
 from flexsim import config, mj_sim  # noqa: E402
 from flexsim.simulate import simulate  # noqa: E402
 
-CASES = [(20, 5e-4), (20, 1e-3), (16, 1.1e-3), (12, 1.4e-3), (10, 1.5e-3)]
+CASES = [(20, 2.5e-4), (20, 5e-4), (20, 1e-3), (16, 1.1e-3), (12, 1.4e-3), (10, 1.5e-3)]
 
 
 def timed(cfg, repeat):
@@ -58,12 +58,15 @@ def main() -> int:
         trace = np.sqrt(np.mean((res.tip_deflection_m - ref_tip) ** 2))
         trace /= np.max(np.abs(ref.tip_deflection_m))
         rms = res.metrics.tip_rms_after_slew_m
-        rows.append((bodies, h, limit, res.duration_s / wall, rms * 1e3,
+        default = config.defaults().sim
+        label = " (reference)" if res is ref else (
+            " (default)" if (bodies, h) == (default.bodies, default.timestep_s) else "")
+        rows.append((f"{bodies}{label}", h, limit, res.duration_s / wall, rms * 1e3,
                      100 * (rms / ref.metrics.tip_rms_after_slew_m - 1), 100 * trace, res.stable))
         print(f"  {bodies} bodies, h = {h} s: done", file=sys.stderr)
     lines = [f"Composite slew (window {ref.duration_s:g} s), MuJoCo chain, one core, best of "
              f"{args.repeat}; made by `scripts/bench_tradeoff.py`.", "",
-             "| bodies | step s | 2/omega_max s | real-time x | post-slew RMS mm | vs default % "
+             "| bodies | step s | 2/omega_max s | real-time x | post-slew RMS mm | vs reference % "
              "| trace RMS diff, % of peak | stable |",
              "|---:|---:|---:|---:|---:|---:|---:|---|"]
     for r in rows:

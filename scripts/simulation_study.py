@@ -137,9 +137,10 @@ def section_window(out):
         "persist, short enough for `make run`. The settling band is 1 mm (`sim.settle_band_m`).\n"
         "\nL-type feedback on the three-patch layout has modes with positive real parts "
         "(max Re above): it is unstable, as the Lyapunov rate (2.46) allows; "
-        "`flexsim simulate --controller L` on the defaults stops with a clear message (FE) or "
-        "ends saturated (MuJoCo, marked not stable). The thesis's L-type case is the tip patch, "
-        "`configs/ltype_tip.toml`.\n")
+        "`flexsim simulate --controller L --config configs/three_patch.toml` stops with a clear "
+        "message (FE) or ends saturated (MuJoCo, marked not stable). The thesis's L-type case "
+        "is the tip patch, `configs/ltype_tip.toml` (Table 4.2's L-type column), and that is "
+        "what `flexsim simulate --controller L` runs when no `--config` is given.\n")
 
 
 def section_modes(out):
@@ -205,7 +206,8 @@ def run_cases(step_factor=1.0, desc="cases"):
 
 def section_results(out, res):
     out.append("## Controllers on both models, and the thesis's claims\n")
-    out.append("Default slew (30 deg quintic, 12 s, window 40 s, h = 5e-4 s; 2.5e-4 s on the "
+    h = config.defaults().sim.timestep_s
+    out.append(f"Default slew (30 deg quintic, 12 s, window 40 s, h = {h:g} s; 2.5e-4 s on the "
                "tip-patch layout); reduction of the "
                "post-slew RMS against the hub-only run on the same layout and model. Produced by "
                "`flexsim compare` too (`make run`).\n")
@@ -273,7 +275,8 @@ def section_results(out, res):
 def section_convergence(out, coarse):
     fine = run_cases(step_factor=0.5, desc="h/2")
     out.append("## Step convergence\n")
-    out.append("Post-slew RMS tip deflection at each case's step h (5e-4 s, the default; "
+    out.append(f"Post-slew RMS tip deflection at each case's step h "
+               f"({config.defaults().sim.timestep_s:g} s, the default; "
                "2.5e-4 s for the tip-patch layout, see `configs/ltype_tip.toml`) and at h/2, "
                "default slew and window (bar: < 1 % change):\n")
     out.append("| case | model | h (s) | RMS at h (mm) | RMS at h/2 (mm) | change | stable (h, h/2) |")
@@ -296,7 +299,7 @@ def section_convergence(out, coarse):
         "backward Euler on top of each step, V_L = -k_L l(v_{n+1}), using the step's exact "
         "affine dependence on the PZT controls (`flexsim/mj_sim.py`). The first version of the "
         "loop fed the L part explicitly through `ctrl`; its composite run on the chain "
-        "chattered to the +-200 V limit at h = 5e-4 s.\n")
+        "chattered to the +-200 V limit at h = 5e-4 s (the default step then).\n")
 
 
 def section_speed(out):
@@ -308,12 +311,16 @@ def section_speed(out):
                "and its load; this run was on the development machine, 2 cores shared):\n")
     out.append("```\n" + buf.getvalue().rstrip() + "\n```\n")
     out.append(
-        "The issue's target is >= 100x real time for MuJoCo. MuJoCo's `mj_step` alone on this "
-        "20-body chain costs the 'physics' share above; at h = 5e-4 s that alone bounds the "
-        "real-time factor well below 100x on this machine, and the Python loop around it (the "
-        "L-type correction and logging each step) costs as much again. Reaching 100x would need "
-        "fewer steps (a longer step is not converged for the springs: docs/chain.md) or the loop "
-        "in compiled code (e.g. `mujoco.rollout`, which cannot call the L-type feedback).\n")
+        "The issue's target is >= 100x real time for MuJoCo. What made it: (1) the run loop is "
+        "compiled (`flexsim/_jit.py`, Numba, calling MuJoCo's C `mj_step` directly): in Python "
+        "the hub reference, the state copies and the backward-Euler L part cost more than "
+        "`mj_step` itself (`FLEXSIM_JIT=0 scripts/bench.py` runs the Python loop, for the "
+        "ratio); (2) energies, shapes and signals are computed from the logged states after "
+        "the run, and the run model skips sensors, collisions and the constraint solver; "
+        "(3) the default step is 1 ms, 0.85 of the chain's explicit spring limit "
+        "(docs/chain.md), since halving it moves the post-slew RMS by < 0.03 % (table above). "
+        "'physics' is now most of the run: a faster MuJoCo run needs fewer bodies "
+        "(`scripts/bench_tradeoff.py`, README 'Speed').\n")
 
 
 def main() -> int:

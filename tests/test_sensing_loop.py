@@ -119,12 +119,13 @@ def test_hub_only_experiment_with_exact_encoder_and_no_limit_is_the_ideal_run():
 
     base = CLEAN + ["sim.duration_s=3.0", "maneuver.rise_time_s=2.0",
                     "actuation.slew_time_s=2.0", "actuation.motor_current_limit_a=1e9"]
-    cfg = config.load(None, base + ["sensing.sample_rate_hz=2000.0"])
+    rate = 1.0 / config.defaults().sim.timestep_s  # a sample at every physics step
+    cfg = config.load(None, base + [f"sensing.sample_rate_hz={rate}"])
     ideal = simulate.simulate(experiment_config(cfg), "hub")  # the same (damped) link
     exp = simulate.simulate(cfg, "hub", scenario="experiment")
     np.testing.assert_allclose(exp.tip_deflection_m, ideal.tip_deflection_m, rtol=0, atol=1e-12)
     np.testing.assert_allclose(exp.hub_angle_rad, ideal.hub_angle_rad, rtol=0, atol=1e-12)
-    assert exp.scenario == "experiment" and len(exp.sensed["t_s"]) == 6001
+    assert exp.scenario == "experiment" and len(exp.sensed["t_s"]) == round(3.0 * rate) + 1
     slow = simulate.simulate(config.load(None, base), "hub", scenario="experiment")
     assert len(slow.sensed["t_s"]) == 301
     assert np.max(np.abs(slow.hub_angle_rad - ideal.hub_angle_rad)) > 1e-6
