@@ -13,7 +13,7 @@ Per step (``sim.timestep_s``, the chain's integrator, ``implicitfast`` by defaul
   drops that derivative when the force is clamped (checked: ``qDeriv`` is 0 then), so the
   saturated voltage is what acts.
 - The L-type part is non-collocated (sensed along ``l``, applied along the tendon), so it cannot
-  be an actuator velocity term; fed explicitly it chatters at h = 5e-4 s. It is applied by
+  be an actuator velocity term; fed explicitly it chatters (at h = 5e-4 s already). It is applied by
   backward Euler on top of each step: MuJoCo's step is affine in the PZT controls while no force
   saturates, ``v+ = v_free + G V_L`` with ``G`` (nv, p) measured once at rest
   (:func:`_ctrl_sensitivity`), so ``V_L = -K_L l(v+)`` solves to ``V_L = -S v_free`` with

@@ -170,7 +170,7 @@ class ExperimentLoop:
     Every physics step ``control(t, data)`` returns the hub actuator's ``ctrl`` and the PZT
     voltages. At each sample instant (every ``1/sample_rate_hz``; taken at the first physics step
     at or after it, so a period that is not a whole number of steps jitters by up to one step;
-    the default 10 ms is 20 steps of 0.5 ms) the :class:`SensorChain` reads
+    the default 10 ms is 10 steps of 1 ms) the :class:`SensorChain` reads
     the chain and the PZT ``law`` (a :class:`controllers.PztFeedback`) computes the voltage
     commands, held to the next sample (ZOH); between samples the amplifier
     (:class:`flexsim.actuation.Amplifier`: +-max_voltage_v, first-order bandwidth) follows them.
