@@ -93,13 +93,10 @@ def bench_mujoco(cfg, repeat):
 def bench_fe(cfg, repeat):
     law = PztFeedback.from_config(cfg, "composite")
     total = best(lambda: simulate(cfg, "composite", "fe"), repeat)
-    md = fe_sim.Modal(fe.assemble(cfg), cfg.sim.fe_modes)
+    md = fe_sim.Modal(fe.assemble(cfg), cfg.sim.fe_modes, fe.structural_damping_beta(cfg))
     m = md.omega.size
-    Mq = np.block([[np.eye(m), md.a[:, None]], [md.a[None, :], np.array([[md.J]])]])
-    Kq = np.zeros((m + 1, m + 1))
-    Kq[:m, :m] = md.k
-    Cq = np.zeros_like(Kq)
-    Cq[:m, :m] = md.damping(law.k_L, law.k_A, np.ones(len(law.k_L), bool))
+    Mq, Kq = fe_sim.system_matrices(md, cfg)
+    Cq = fe_sim.damping_matrix(md, cfg, law, np.ones(len(law.k_L), bool))
     phi, ga, g1 = fe_sim._discretise(Mq, Cq, Kq, cfg.sim.timestep_s)
     n = int(round(cfg.sim.duration_s / cfg.sim.timestep_s)) + 1
     x, f = np.zeros(2 * (m + 1)), np.zeros(m + 1)

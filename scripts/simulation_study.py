@@ -40,22 +40,9 @@ def mm(x):
 
 
 def slewing_eigen(cfg, controller):
-    """Eigenvalues (first 3 flexible modes) of the linearised slewing system: hub free under its
-    PD, link in the FE time-domain model's sim.fe_modes clamped modes, the PZT law unsaturated
-    (theta' ~ 0)."""
-    md = fe_sim.Modal(fe.assemble(cfg), cfg.sim.fe_modes)
-    m = md.omega.size
-    Mq = np.block([[np.eye(m), md.a[:, None]], [md.a[None, :], np.array([[md.J]])]])
-    Kq = np.zeros((m + 1, m + 1))
-    Kq[:m, :m] = md.k
-    Kq[m, m] = cfg.hub.kp_nm_per_rad
-    law = PztFeedback.from_config(cfg, controller)
-    Cq = np.zeros_like(Kq)
-    Cq[:m, :m] = md.damping(law.k_L, law.k_A, np.ones(len(law.k_L), bool))
-    Cq[m, m] = cfg.hub.kv_nms_per_rad
-    A = np.block([[np.zeros_like(Kq), np.eye(m + 1)],
-                  [-np.linalg.solve(Mq, Kq), -np.linalg.solve(Mq, Cq)]])
-    lam = np.linalg.eigvals(A)
+    """The first 3 flexible modes' eigenvalues of the linearised slewing system
+    (:func:`flexsim.fe_sim.slewing_eigenvalues`) and the largest real part of all."""
+    lam = fe_sim.slewing_eigenvalues(cfg, PztFeedback.from_config(cfg, controller))
     osc = lam[lam.imag > 1e-6]
     osc = osc[np.argsort(osc.imag)]
     return osc[:3], float(lam.real.max())

@@ -212,3 +212,16 @@ def test_cli_l_controller_on_the_three_patches_is_reported_unstable(capsys):
     cap = capsys.readouterr()
     assert rc == 1 and json.loads(cap.out)["stable"] is False
     assert "flexsim simulate:" in cap.err
+
+
+def test_slewing_eigenvalues_flag_only_the_unstable_l_law():
+    """The linearised slewing system (fe_sim.slewing_eigenvalues, used by docs/simulation.md and
+    `flexsim view`): L-type alone on the three patches grows, every other case decays."""
+    from flexsim.fe_sim import slewing_eigenvalues
+
+    three, tip = config.defaults(), config.load("configs/ltype_tip.toml")
+    growth = {c: slewing_eigenvalues(three, PztFeedback.from_config(three, c)).real.max()
+              for c in ("hub", "L", "A", "composite")}
+    assert growth["L"] > 1.0
+    assert max(growth["hub"], growth["A"], growth["composite"]) < 0
+    assert slewing_eigenvalues(tip, PztFeedback.from_config(tip, "L")).real.max() < 0
