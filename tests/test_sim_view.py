@@ -1,4 +1,14 @@
-"""'flexsim view' without a display stops with one clear line (exit 2), never a traceback."""
+"""'flexsim view': without a display one clear line (exit 2), never a traceback; its loop is the
+simulate loop; on a virtual display (Xvfb, where installed) it opens, runs, takes its keys and
+closes."""
+
+import os
+import shutil
+import subprocess
+import sys
+import time
+
+import pytest
 
 from flexsim.cli import main
 from flexsim.commands.view import has_display
@@ -52,3 +62,64 @@ def test_live_logging_writes_to_a_recording():
     _log_live(rec, ex, data, sig)
     rec.flush()
     assert len(mem.drain_as_bytes()) > 0
+
+
+XVFB = shutil.which("Xvfb")
+needs_xvfb = pytest.mark.skipif(XVFB is None, reason="needs Xvfb (apt-get install xvfb): a "
+                                "virtual display for the MuJoCo viewer")
+
+
+@pytest.fixture
+def virtual_display():
+    """A private Xvfb display; yields its DISPLAY string."""
+    proc = subprocess.Popen([XVFB, "-displayfd", "1", "-screen", "0", "1280x720x24", "-nolisten",
+                             "tcp"], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+    try:
+        number = proc.stdout.readline().strip()
+        assert number.isdigit(), "Xvfb did not report a display"
+        yield f":{number}"
+    finally:
+        proc.terminate()
+        proc.wait(timeout=10)
+
+
+def _view(display, *args, timeout=90):
+    env = dict(os.environ, DISPLAY=display)
+    env.pop("WAYLAND_DISPLAY", None)
+    return subprocess.Popen([sys.executable, "-m", "flexsim", "view", *args], env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+@needs_xvfb
+def test_view_opens_runs_and_closes_on_a_display(virtual_display):
+    """On a (virtual) display the viewer opens, runs the slew paced to real time, and with
+    --seconds closes by itself, exit 0, reporting where it stopped."""
+    proc = _view(virtual_display, "--seconds", "1.5", "--set", "maneuver.rise_time_s=1.0")
+    _, err = proc.communicate(timeout=90)
+    assert proc.returncode == 0, err
+    assert "controller composite" in err
+    closed = [line for line in err.splitlines() if "closed at t = " in line]
+    assert closed and float(closed[0].split("t = ")[1].split(" s")[0]) >= 1.5
+
+
+@needs_xvfb
+@pytest.mark.skipif(shutil.which("xdotool") is None, reason="needs xdotool to press keys")
+def test_view_keys_switch_the_controller_and_flag_an_unstable_law(virtual_display):
+    """F9 twice: composite -> hub -> L; on the three default patches (--config) the L law is
+    named unstable by the linearised check, and the run goes on (restarted if it diverges)."""
+    proc = _view(virtual_display, "--config", "configs/three_patch.toml", "--seconds", "8")
+    env = dict(os.environ, DISPLAY=virtual_display)
+    win = subprocess.run(["xdotool", "search", "--sync", "--name", "MuJoCo"], env=env,
+                         capture_output=True, text=True, timeout=60).stdout.split()[0]
+    for _ in range(2):
+        subprocess.run(["xdotool", "key", "--window", win, "F9"], env=env, check=True)
+        time.sleep(1.0)
+    _, err = proc.communicate(timeout=90)
+    assert proc.returncode == 0, err
+    assert "controller hub" in err
+    assert "controller L: UNSTABLE on this layout" in err
+
+
+def test_view_bad_seconds_is_a_usage_error(capsys):
+    assert main(["view", "--seconds", "0"]) == 2
+    assert "--seconds 0: must be > 0" in capsys.readouterr().err
