@@ -26,31 +26,40 @@ kinetic = None
 REASON = ""
 
 
-def _load():
-    global step_range, kinetic, REASON
-    if os.environ.get("FLEXSIM_JIT", "1") == "0":
-        REASON = "FLEXSIM_JIT=0"
-        return
-    try:
-        import llvmlite.binding as llvm
-        import numba
-        from numba import types
-    except ImportError as exc:  # an optional speed-up: the Python loop is the fallback
-        REASON = f"numba is not importable ({exc})"
-        return
-    libs = sorted(glob.glob(os.path.join(os.path.dirname(mujoco.__file__), "libmujoco.so*"))
-                  + glob.glob(os.path.join(os.path.dirname(mujoco.__file__), "libmujoco*.dylib")))
-    if not libs:
-        REASON = "no libmujoco next to the mujoco package"
-        return
-    llvm.load_library_permanently(libs[0])
+def _library() -> str | None:
+    """MuJoCo's C library in the installed wheel, or None."""
+    here = os.path.dirname(mujoco.__file__)
+    libs = sorted(glob.glob(os.path.join(here, "libmujoco.so*"))
+                  + glob.glob(os.path.join(here, "libmujoco*.dylib")))
+    return libs[0] if libs else None
+
+
+try:  # an optional speed-up: the Python loop is the fallback
+    import llvmlite.binding as llvm
+    import numba
+    from numba import types
+except ImportError as exc:
+    numba = None
+    REASON = f"numba is not importable ({exc})"
+if os.environ.get("FLEXSIM_JIT", "1") == "0":
+    numba = None
+    REASON = "FLEXSIM_JIT=0"
+elif numba is not None and _library() is None:
+    numba = None
+    REASON = "no libmujoco next to the mujoco package"
+
+if numba is not None:
+    # The kernels are module-level functions (not closures) so that Numba's on-disk cache
+    # recognises them in the next process: a closure's cell contents are part of its cache key.
+    llvm.load_library_permanently(_library())
     # void mj_step(const mjModel*, mjData*): the pointers travel as machine-word integers
-    mj_step = types.ExternalFunction("mj_step", types.void(types.intp, types.intp))
+    _mj_step = types.ExternalFunction("mj_step", types.void(types.intp, types.intp))
 
     @numba.njit(cache=True, nogil=True)
-    def kernel(m_addr, d_addr, n0, n1, prescribed, th_d, th_d1, th_d2, arm, hub_q, hub_dof,
-               hub_act, qpos, qvel, ctrl, force, qfrc, qacc, log_qpos, log_qvel, log_force,
-               log_vl, log_qacc, s_full, gain, h_gain, dof_q, pz, v_max, use_l, log):
+    def _step_range(m_addr, d_addr, n0, n1, prescribed, th_d, th_d1, th_d2, arm, hub_q,
+                    hub_dof, hub_act, qpos, qvel, ctrl, force, qfrc, qacc, log_qpos, log_qvel,
+                    log_force, log_vl, log_qacc, s_full, gain, h_gain, dof_q, pz, v_max, use_l,
+                    log):
         p = len(pz)
         nv = len(qvel)
         v_l = [0.0] * p if p > 0 else [0.0]
@@ -64,7 +73,7 @@ def _load():
             if log:
                 log_qpos[n, :] = qpos
                 log_qvel[n, :] = qvel
-            mj_step(m_addr, d_addr)
+            _mj_step(m_addr, d_addr)
             if log:
                 log_force[n, :] = force
             if use_l:
@@ -97,7 +106,7 @@ def _load():
                 log_qacc[n] = qacc[hub_dof]
 
     @numba.njit(cache=True, nogil=True)
-    def kinetic_kernel(qpos, qvel, pos, com, mass, izz, armature, out):
+    def _kinetic(qpos, qvel, pos, com, mass, izz, armature, out):
         # flexsim.mj_sim.planar_kinetic_energy, one state at a time, in the hub's frame
         for t in range(qpos.shape[0]):
             phi = 0.0
@@ -123,8 +132,5 @@ def _load():
                 e += mass[k] * (vx * vx + vy * vy) + izz[k] * omega * omega + armature[k] * w * w
             out[t] = 0.5 * e
 
-    step_range = kernel
-    kinetic = kinetic_kernel
-
-
-_load()
+    step_range = _step_range
+    kinetic = _kinetic

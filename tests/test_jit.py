@@ -1,6 +1,8 @@
 """The compiled run loop (flexsim._jit) against the Python loop, and the kinetic energy computed
 after the run against MuJoCo's own (mj_energyVel)."""
 
+import os
+
 import mujoco
 import numpy as np
 import pytest
@@ -10,6 +12,7 @@ from flexsim import _jit, config, mj_sim
 from flexsim.simulate import simulate
 
 
+@pytest.mark.skipif(os.environ.get("FLEXSIM_JIT") == "0", reason="FLEXSIM_JIT=0 turns it off")
 def test_numba_loop_is_active():
     """numba is a dependency: the fast path is what users get (FLEXSIM_JIT=0 turns it off)."""
     assert _jit.step_range is not None, _jit.REASON
