@@ -247,3 +247,19 @@ def test_cli_experiment_composite_runs_stable_with_the_default_chain():
     out = json.loads(r.stdout)
     assert out["stable"] is True and out["scenario"] == "experiment"
     assert out["tip_rms_after_slew_m"] < 1e-3
+
+
+def test_experiment_l_controller_drives_the_three_patches(capsys):
+    """Section 5.3 drove the three patches with the L-type law: with --scenario experiment,
+    --controller L keeps the configuration given (the ideal scenario's default is the tip
+    patch), so there are three voltages and no tip-patch note."""
+    from flexsim.cli import main
+
+    rc = main(["simulate", "--scenario", "experiment", "--controller", "L", "--json",
+               "--set", "sim.duration_s=2.0", "--set", "maneuver.rise_time_s=1.0",
+               "--set", "actuation.slew_time_s=1.0"])
+    cap = capsys.readouterr()
+    out = __import__("json").loads(cap.out)
+    assert rc == 0 and out["stable"] is True and out["scenario"] == "experiment"
+    assert len(out["max_voltage_v"]) == 3
+    assert "ltype_tip" not in cap.err

@@ -16,7 +16,8 @@ HELP = "simulate one slew (hub PD + PZT control) and print its metrics"
 def add_arguments(p) -> None:
     p.add_argument("--controller", choices=CONTROLLERS, default="composite",
                    help="PZT law: hub (hub PD only), L (2.45), A (2.43), composite (2.47); "
-                        "without --config, L runs the thesis's L-type case (configs/ltype_tip.toml)")
+                        "without --config, L runs the thesis's L-type case (configs/ltype_tip.toml; "
+                        "with --scenario experiment the three patches, as in section 5.3)")
     p.add_argument("--model", choices=MODELS, default="mujoco", help="MuJoCo chain or FE model")
     p.add_argument("--scenario", choices=SCENARIOS, default="ideal",
                    help="ideal: continuous feedback of the true signals; experiment: the 22 s slew "
@@ -28,7 +29,9 @@ def add_arguments(p) -> None:
 
 
 def run(args) -> int:
-    cfg = config_from_args(args, args.controller)
+    # Ideal scenario: L alone is Table 4.2's tip-patch case. The experiment drove the three
+    # patches with the L-type law (section 5.3), so that scenario keeps the configuration given.
+    cfg = config_from_args(args, args.controller if args.scenario == "ideal" else None)
     if args.scenario == "experiment" and args.model != "mujoco":
         raise UsageError(f"--scenario experiment needs --model mujoco, not {args.model!r}")
     res = simulate(cfg, args.controller, args.model, scenario=args.scenario,
