@@ -105,12 +105,24 @@ def run(args) -> int:
                 last_live = data.time
             viewer.sync()
             if args.seconds is not None and data.time >= args.seconds:
-                break
+                # Closing the passive viewer from code can crash or hang in GLFW's teardown
+                # (google-deepmind/mujoco#790; seen here under Xvfb): report, flush, and leave
+                # without tearing the window down. Closing the window by hand is unaffected.
+                _report(state, ex, data, sig)
+                if rec is not None:
+                    rec.flush(timeout_sec=5.0)
+                sys.stdout.flush()
+                sys.stderr.flush()
+                os._exit(0)
             time.sleep(0.002)
+    _report(state, ex, data, sig)
+    return 0
+
+
+def _report(state, ex, data, sig) -> None:
     tip = planar_tip(ex, data, sig)
     print(f"flexsim view: closed at t = {data.time:.2f} s, controller {state['controller']}, "
           f"tip deflection {1e3 * tip:+.2f} mm", file=sys.stderr)
-    return 0
 
 
 def _stability_note(cfg, law) -> str:
