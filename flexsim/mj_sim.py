@@ -145,6 +145,7 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
     T = cfg.sim.duration_s if duration_s is None else duration_s
     n_steps = int(round(T / h))
     model, data, sig, ex = prepare(cfg, law if sampled is None else sampled.internal_law)
+    check_step(model, cfg)
     if sampled is not None:
         sampled.attach(model, sig, ex["hub_qpos"])
         law = sampled.internal_law
@@ -343,6 +344,26 @@ def omega_max(model) -> float:
     mujoco.mj_fullM(model, data, full)
     k = np.diag(model.jnt_stiffness[model.dof_jntid])
     return float(np.sqrt(np.abs(scipy.linalg.eigh(k, full, eigvals_only=True)).max()))
+
+
+def check_step(model, cfg) -> None:
+    """Raise :class:`flexsim.config.ConfigError` before a run whose step breaks the explicit
+    spring limit ``h < 2/omega_max`` of the chain (MuJoCo's joint springs are explicit, so such a
+    run can only blow up); the message names the largest step that holds."""
+    from .config import ConfigError
+
+    h, w = model.opt.timestep, omega_max(model)
+    if h * w >= 2.0:
+        raise ConfigError(
+            f"sim.timestep_s = {h:g}: the MuJoCo chain ({cfg.sim.bodies} bodies) has a spring mode "
+            f"at omega_max = {w:.0f} rad/s, so its explicit joint springs need a step below "
+            f"2/omega_max = {2.0 / w:.3g} s; use sim.timestep_s <= {_round_down(1.75 / w):g}")
+
+
+def _round_down(x: float) -> float:
+    """x rounded down to 2 significant digits."""
+    e = 10.0 ** np.floor(np.log10(x) - 1)
+    return float(np.floor(x / e) * e)
 
 
 def _step_hint(model, h: float) -> str:

@@ -225,3 +225,16 @@ def test_slewing_eigenvalues_flag_only_the_unstable_l_law():
     assert growth["L"] > 1.0
     assert max(growth["hub"], growth["A"], growth["composite"]) < 0
     assert slewing_eigenvalues(tip, PztFeedback.from_config(tip, "L")).real.max() < 0
+
+
+@pytest.mark.parametrize("override", ["sim.bodies=40", "sim.timestep_s=0.0013"])
+def test_a_step_beyond_the_chain_spring_limit_is_refused_before_the_run(override, capsys):
+    """MuJoCo's joint springs are explicit: h >= 2/omega_max can only blow up, so the run is
+    refused up front, in one line naming the field and the largest step that holds."""
+    assert main(["simulate", "--json", "--set", override]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "sim.timestep_s = " in err and "use sim.timestep_s <= " in err
+    limit = float(err.split("use sim.timestep_s <= ")[1])
+    cfg = config.load(None, [override, f"sim.timestep_s={limit}", "sim.duration_s=0.5",
+                             "maneuver.rise_time_s=0.25"])
+    assert simulate(cfg, "hub", "mujoco").stable  # the step it names runs

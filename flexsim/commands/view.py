@@ -73,6 +73,7 @@ def run(args) -> int:
     rec = _live(args) if args.rerun else None
     law = PztFeedback.from_config(cfg, state["controller"])
     model, data, sig, ex = mj_sim.prepare(cfg, law)
+    mj_sim.check_step(model, cfg)
     l_part = mj_sim.LPart(model, sig, ex, law)
     print(f"flexsim view: F9 next controller, F10 restart; slew of {cfg.maneuver.angle_deg:g} deg "
           f"over {cfg.maneuver.rise_time_s:g} s", file=sys.stderr)
