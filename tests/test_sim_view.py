@@ -83,18 +83,30 @@ def virtual_display():
         proc.wait(timeout=10)
 
 
-def _view(display, *args, timeout=90):
-    env = dict(os.environ, DISPLAY=display)
-    env.pop("WAYLAND_DISPLAY", None)
-    return subprocess.Popen([sys.executable, "-m", "flexsim", "view", *args], env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+@pytest.fixture
+def view():
+    """``view(display, *args)`` starts ``flexsim view`` there; whatever is left is killed."""
+    procs = []
+
+    def start(display, *args):
+        env = dict(os.environ, DISPLAY=display)
+        env.pop("WAYLAND_DISPLAY", None)
+        procs.append(subprocess.Popen([sys.executable, "-m", "flexsim", "view", *args], env=env,
+                                      stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True))
+        return procs[-1]
+
+    yield start
+    for proc in procs:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait(timeout=10)
 
 
 @needs_xvfb
-def test_view_opens_runs_and_closes_on_a_display(virtual_display):
+def test_view_opens_runs_and_closes_on_a_display(virtual_display, view):
     """On a (virtual) display the viewer opens, runs the slew paced to real time, and with
     --seconds closes by itself, exit 0, reporting where it stopped."""
-    proc = _view(virtual_display, "--seconds", "1.5", "--set", "maneuver.rise_time_s=1.0")
+    proc = view(virtual_display, "--seconds", "1.5", "--set", "maneuver.rise_time_s=1.0")
     _, err = proc.communicate(timeout=90)
     assert proc.returncode == 0, err
     assert "controller composite" in err
@@ -104,10 +116,10 @@ def test_view_opens_runs_and_closes_on_a_display(virtual_display):
 
 @needs_xvfb
 @pytest.mark.skipif(shutil.which("xdotool") is None, reason="needs xdotool to press keys")
-def test_view_keys_switch_the_controller_and_flag_an_unstable_law(virtual_display):
+def test_view_keys_switch_the_controller_and_flag_an_unstable_law(virtual_display, view):
     """F9 twice: composite -> hub -> L; on the three default patches (--config) the L law is
     named unstable by the linearised check, and the run goes on (restarted if it diverges)."""
-    proc = _view(virtual_display, "--config", "configs/three_patch.toml", "--seconds", "8")
+    proc = view(virtual_display, "--config", "configs/three_patch.toml", "--seconds", "8")
     env = dict(os.environ, DISPLAY=virtual_display)
     win = subprocess.run(["xdotool", "search", "--sync", "--name", "MuJoCo"], env=env,
                          capture_output=True, text=True, timeout=60).stdout.split()[0]
