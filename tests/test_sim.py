@@ -53,14 +53,34 @@ def test_pzt_feedback_dissipates(composite_runs):
         assert np.trapezoid(res.pzt_power_w, res.t_s) < 0
 
 
-@pytest.mark.parametrize("model", ["fe", "mujoco"])
-def test_step_converged(model, composite_runs):
-    """Halving the step changes the post-slew RMS tip deflection by < 1 % (the issue's bar)."""
+@pytest.fixture(scope="module")
+def halved_runs():
     cfg = short_cfg()
-    fine = simulate(cfg, "composite", model, timestep_s=cfg.sim.timestep_s / 2)
-    coarse = composite_runs[model]
+    return {m: simulate(cfg, "composite", m, timestep_s=cfg.sim.timestep_s / 2)
+            for m in ("mujoco", "fe")}
+
+
+@pytest.mark.parametrize("model", ["fe", "mujoco"])
+def test_step_converged(model, composite_runs, halved_runs):
+    """Halving the step changes the post-slew RMS tip deflection by < 1 % (the issue's bar)."""
+    fine, coarse = halved_runs[model], composite_runs[model]
     change = abs(fine.metrics.tip_rms_after_slew_m / coarse.metrics.tip_rms_after_slew_m - 1)
     assert change < 0.01
+
+
+@pytest.mark.parametrize("model", ["fe", "mujoco"])
+def test_voltages_do_not_chatter(model, composite_runs, halved_runs):
+    """No numerical chattering at the default step: the PZT voltages at h and at h/2 agree at the
+    common instants to 1 % of their peak (RMS), and their total variation (sum of |V_n+1 - V_n|,
+    which a loop that flips sign every step inflates by orders of magnitude) to 2 %."""
+    coarse, fine = composite_runs[model], halved_runs[model]
+    v_h, v_h2 = coarse.voltage_v, fine.voltage_v[::2]
+    assert v_h.shape == v_h2.shape
+    peak = np.abs(v_h).max(axis=0)
+    assert np.all(np.sqrt(np.mean((v_h - v_h2) ** 2, axis=0)) < 0.01 * peak)
+    tv_h = np.abs(np.diff(v_h, axis=0)).sum(axis=0)
+    tv_h2 = np.abs(np.diff(fine.voltage_v, axis=0)).sum(axis=0)
+    np.testing.assert_allclose(tv_h, tv_h2, rtol=0.02)
 
 
 def test_mujoco_matches_fe_hub_only():
