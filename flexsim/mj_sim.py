@@ -79,6 +79,12 @@ def planar_nodes(nodes_m: np.ndarray, hinge_q: np.ndarray) -> np.ndarray:
     return np.concatenate([zero, np.cumsum(steps, axis=-2)], axis=-2)
 
 
+def planar_tip_deflection(nodes_m: np.ndarray, hinge_q: np.ndarray) -> np.ndarray:
+    """(...,) the tip's y in the hub frame, the last node of :func:`planar_nodes`, without the
+    other nodes: ``sum_k seg_k sin(sum_{j<=k} q_j)``."""
+    return np.sin(np.cumsum(hinge_q, axis=-1)) @ np.diff(nodes_m)
+
+
 @functools.lru_cache(maxsize=8)
 def _params(cfg):
     """The chain's parameters (tuning takes about a second), cached per configuration."""
@@ -229,12 +235,12 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
     else:
         torque = force[:, hub_act]
     dth = th - th_d[sl]
-    tip = planar_nodes(nodes, hinge_q)[:, -1, :]
+    tip_w = planar_tip_deflection(nodes, hinge_q)
     frame_every = max(1, int(round(1.0 / (FRAME_RATE_HZ * h))))
     fi = np.arange(0, len(t), frame_every)
     out = {
         "t_s": t, "hub_angle_rad": th, "hub_rate_rad_s": thd, "hub_ref_rad": th_d[sl],
-        "hub_torque_nm": torque, "tip_deflection_m": tip[:, 1],
+        "hub_torque_nm": torque, "tip_deflection_m": tip_w,
         "voltage_v": volt, "a_signal_rad_s": a_sig, "l_signal_m_s": l_sig,
         "kinetic_j": kin, "strain_j": strain, "hub_spring_j": 0.5 * kp * dth**2,
         "hub_power_w": thd * torque, "pzt_power_w": c * np.sum(volt * a_sig, axis=1),

@@ -68,3 +68,11 @@ def test_compiled_loop_equals_python_loop(case, monkeypatch):
                                atol=1e-6 * cfg.pzt.max_voltage_v)
     if case == "saturating":
         assert np.abs(fast.voltage_v).max() == pytest.approx(cfg.pzt.max_voltage_v)
+
+
+def test_planar_tip_deflection_is_the_last_node():
+    rng = np.random.default_rng(2)
+    nodes = np.cumsum(rng.uniform(0.02, 0.08, 21)) - 0.05
+    q = rng.normal(0.0, 0.2, (7, 20))
+    np.testing.assert_allclose(mj_sim.planar_tip_deflection(nodes, q),
+                               mj_sim.planar_nodes(nodes, q)[:, -1, 1], rtol=0, atol=1e-15)
