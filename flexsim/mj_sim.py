@@ -182,7 +182,6 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
     if kernel is not None:
         jit_args = kernel_args(data, sig, ex, l_part, prescribed, (th_d, th_d1, th_d2),
                                (qpos, qvel, force, v_l, qacc_hub), use_l=use_l)
-    l_step = l_part.bind(data, v_l) if use_l and kernel is None else None
     n = 0
     while n <= n_steps:
         end = min(n_steps + 1, (n // CHECK_EVERY + 1) * CHECK_EVERY)
@@ -204,16 +203,15 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
                 qvel[k] = d_qvel
                 step(model, data)
                 force[k] = d_force
-                if l_step is not None:
-                    l_step(k)
+                if use_l:
+                    v_l[k] = l_part(data, force[k, pz])
                 if prescribed:
                     qacc_hub[k] = data.qacc[hub_dof]
         n = end
         if not np.all(np.isfinite(d_qvel)) or np.max(np.abs(d_qpos[hq])) > 1.0:
             stable, last = False, end - 1
             message = (f"MuJoCo run diverged at t = {t_all[last]:.4g} s: a hinge angle exceeds "
-                       f"1 rad or the state is not finite; series kept up to there"
-                       + _step_hint(model, h))
+                       f"1 rad or the state is not finite; series kept up to there")
             break
         if progress is not None and end % PROGRESS_EVERY == 0:
             progress(PROGRESS_EVERY)
@@ -372,15 +370,6 @@ def _round_down(x: float) -> float:
     return float(np.floor(x / e) * e)
 
 
-def _step_hint(model, h: float) -> str:
-    """A hint for the divergence message when h breaks the explicit spring limit 2/omega_max."""
-    w = omega_max(model)
-    if w * h < 2.0:
-        return ""
-    return (f"; the chain's stiffest spring mode (omega_max = {w:.0f} rad/s) needs "
-            f"sim.timestep_s < 2/omega_max = {2.0 / w:.3g} s (joint springs are explicit)")
-
-
 def _dof_qpos(model) -> np.ndarray:
     """qpos index of every DOF (all joints are hinges)."""
     return np.array([model.jnt_qposadr[model.dof_jntid[k]] for k in range(model.nv)])
@@ -417,8 +406,7 @@ class LPart:
 
     ``l_part(data, v_a)`` takes the A-part voltages MuJoCo just applied (p,), corrects
     ``data.qvel`` and ``data.qpos`` and returns the L-part voltages V_L (p,) with the sum
-    ``v_a + V_L`` clipped to +-v_max. :meth:`bind` gives the same update as a closure for the
-    run loop, with fewer array operations per step."""
+    ``v_a + V_L`` clipped to +-v_max (the compiled loop, :mod:`flexsim._jit`, does the same)."""
 
     def __init__(self, model, sig, ex, law):
         k_L = np.asarray(law.k_L, float)
@@ -433,7 +421,6 @@ class LPart:
         self.dof_q = ex["dof_q"]
         self.qpos_is_dof = model.nq == model.nv and np.array_equal(self.dof_q, np.arange(model.nv))
         self.v_max = float(law.v_max)
-        self.pzt_ids = np.asarray(sig.pzt_actuator_ids, int)
 
     def __call__(self, data, v_a: np.ndarray) -> np.ndarray:
         v_l = -(self.s_full @ data.qvel)
@@ -446,37 +433,6 @@ class LPart:
         else:
             data.qpos[self.dof_q] += self.h_gain @ v_l
         return v_l
-
-    def bind(self, data, log: np.ndarray):
-        """``apply(n)``: the update of :meth:`__call__` on ``data``, writing V_L into ``log[n]``.
-
-        While no voltage saturates (``|v_a + V_L|^2 <= v_max^2`` is enough, one dot product)
-        it is one matrix-vector product, ``[S; G S; h G S] qvel``, and two in-place
-        subtractions; otherwise it falls back to :meth:`__call__`."""
-        ids = self.pzt_ids
-        p, nv = len(ids), len(data.qvel)
-        if not self.qpos_is_dof or p == 0 or not np.array_equal(ids, np.arange(ids[0], ids[0] + p)):
-            return lambda n: log.__setitem__(n, self(data, data.actuator_force[ids]))
-        stacked = np.vstack([self.s_full, self.gain @ self.s_full, self.h_gain @ self.s_full])
-        y = np.empty(len(stacked))
-        y_l, y_v, y_q = y[:p], y[p:p + nv], y[p + nv:]
-        total = np.empty(p)
-        qvel, qpos = data.qvel, data.qpos
-        v_a = data.actuator_force[ids[0]:ids[0] + p]
-        dot, sub, neg = np.dot, np.subtract, np.negative
-        lim2 = self.v_max**2
-
-        def apply(n: int) -> None:
-            dot(stacked, qvel, out=y)
-            sub(v_a, y_l, out=total)
-            if dot(total, total) > lim2:
-                log[n] = self(data, v_a.copy())
-                return
-            sub(qvel, y_v, out=qvel)
-            sub(qpos, y_q, out=qpos)
-            neg(y_l, out=log[n])
-
-        return apply
 
 
 def step_once(model, data, sig, ex, law, profile, l_part: LPart | None = None) -> None:

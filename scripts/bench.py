@@ -73,16 +73,15 @@ def bench_mujoco(cfg, repeat):
             mujoco.mj_resetData(model, data)
             kernel(model._address, data._address, 0, n, *args)
     else:
-        hub = sig.hub_actuator_id
+        hub, pz = sig.hub_actuator_id, sig.pzt_actuator_ids
 
         def loop(use_l):
             mujoco.mj_resetData(model, data)
-            apply = l_part.bind(data, np.zeros((n, len(law.k_L))))  # as mj_sim.run's loop
             for k in range(n):
                 data.ctrl[hub] = ref[0][k]
                 mujoco.mj_step(model, data)
                 if use_l:
-                    apply(k)
+                    l_part(data, data.actuator_force[pz])
 
     phys = best(lambda: loop(False), repeat)  # hub reference and mj_step: the physics
     ctrl = max(0.0, best(lambda: loop(True), repeat) - phys)

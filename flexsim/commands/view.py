@@ -154,10 +154,9 @@ def _top_view(viewer, cfg) -> None:
 
 def planar_tip(ex, data, sig) -> float:
     """Tip deflection in the hub frame (m) of the state in ``data``."""
-    from ..mj_sim import planar_nodes
+    from ..mj_sim import planar_tip_deflection
 
-    nodes = planar_nodes(ex["info"].params.nodes_m, data.qpos[sig.hinge_qpos][None])[0]
-    return float(nodes[-1, 1])
+    return float(planar_tip_deflection(ex["info"].params.nodes_m, data.qpos[sig.hinge_qpos]))
 
 
 def _live(args):
