@@ -4,7 +4,7 @@
     FLEXSIM_JIT=0 .venv/bin/python scripts/bench.py     # the Python loop, for the ratio
 
 One core: BLAS threads are limited to 1 (MuJoCo steps on one thread anyway). For each model it
-times the whole run (``flexsim.simulate.simulate``, the simulated window is ``sim.duration_s``)
+times the whole run (``flexsim.run.simulate.simulate``, the simulated window is ``sim.duration_s``)
 and, separately on the same model, the loop's parts:
 
 - MuJoCo: ``build`` (chain parameters, tuning and compilation, once per configuration: cached
@@ -29,13 +29,18 @@ import time
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("MKL_NUM_THREADS", "1")
-os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np  # noqa: E402
 
 from controllers import PztFeedback  # noqa: E402
-from flexsim import _jit, config, fe, fe_sim, maneuver, mj_sim  # noqa: E402
-from flexsim.simulate import simulate  # noqa: E402
+from flexsim.run import _kernels as _jit  # noqa: E402
+from flexsim import config  # noqa: E402
+from flexsim import fe  # noqa: E402
+from flexsim.fe.modal import Modal, discretise  # noqa: E402
+from flexsim.fe.slewing import damping_matrix, system_matrices  # noqa: E402
+from flexsim.run import maneuver  # noqa: E402
+from flexsim.run import mujoco_run as mj_sim  # noqa: E402
+from flexsim.run.simulate import simulate  # noqa: E402
 
 
 def best(fn, repeat):
@@ -92,11 +97,11 @@ def bench_mujoco(cfg, repeat):
 def bench_fe(cfg, repeat):
     law = PztFeedback.from_config(cfg, "composite")
     total = best(lambda: simulate(cfg, "composite", "fe"), repeat)
-    md = fe_sim.Modal(fe.assemble(cfg), cfg.sim.fe_modes, fe.structural_damping_beta(cfg))
+    md = Modal(fe.assemble(cfg), cfg.sim.fe_modes, fe.structural_damping_beta(cfg))
     m = md.omega.size
-    Mq, Kq = fe_sim.system_matrices(md, cfg)
-    Cq = fe_sim.damping_matrix(md, cfg, law, np.ones(len(law.k_L), bool))
-    phi, ga, g1 = fe_sim._discretise(Mq, Cq, Kq, cfg.sim.timestep_s)
+    Mq, Kq = system_matrices(md, cfg)
+    Cq = damping_matrix(md, cfg, law, np.ones(len(law.k_L), bool))
+    phi, ga, g1 = discretise(Mq, Cq, Kq, cfg.sim.timestep_s)
     n = int(round(cfg.sim.duration_s / cfg.sim.timestep_s)) + 1
     x, f = np.zeros(2 * (m + 1)), np.zeros(m + 1)
 

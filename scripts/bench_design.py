@@ -14,7 +14,7 @@ import os
 import time
 
 from flexsim import config
-from flexsim.design import maps
+from flexsim.analysis.design import maps
 
 
 def main() -> None:

@@ -20,13 +20,13 @@ import time
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np  # noqa: E402
 
 from controllers import PztFeedback  # noqa: E402
-from flexsim import config, mj_sim  # noqa: E402
-from flexsim.simulate import simulate  # noqa: E402
+from flexsim import config  # noqa: E402
+from flexsim.run import mujoco_run as mj_sim  # noqa: E402
+from flexsim.run.simulate import simulate  # noqa: E402
 
 CASES = [(20, 2.5e-4), (20, 5e-4), (20, 1e-3), (16, 1.1e-3), (12, 1.4e-3), (10, 1.5e-3)]
 

@@ -13,21 +13,25 @@ includes wall-clock step times, so it is written but never checked.
 from __future__ import annotations
 
 import argparse
-import os
-import re
 import sys
 import time
 from pathlib import Path
 
+import _docs
+
 import numpy as np
 
-os.environ.setdefault("MUJOCO_GL", "egl")
 
-import mujoco  # noqa: E402
+from flexsim._mujoco import mujoco  # noqa: E402
 from tqdm import tqdm  # noqa: E402
 
-from flexsim import analytic, chain, chain_tuning, config, crosscheck, fe  # noqa: E402
-from flexsim.section import bare_section  # noqa: E402
+from flexsim.link import analytic  # noqa: E402
+from flexsim import chain  # noqa: E402
+from flexsim.chain import tuning as chain_tuning  # noqa: E402
+from flexsim import config  # noqa: E402
+from flexsim.analysis import crosscheck  # noqa: E402
+from flexsim import fe  # noqa: E402
+from flexsim.link import bare_section  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 BODIES = (10, 20, 40, 80)
@@ -47,7 +51,7 @@ def _pct(x: float) -> str:
 def table() -> str:
     """Analytic (uniform bare beam), FE, and the chain's error vs FE, untuned and tuned."""
     cfg = _cfg()
-    fe_w = chain_tuning.fe_targets(cfg, N_MODES)
+    fe_w = fe.clamped_frequencies(cfg, N_MODES)
     bare = bare_section(cfg)
     uni = analytic.clamped_free_omega(bare.ei_nm2, bare.rho_a_kg_m, cfg.beam.length_m, N_MODES)
     head = "| | " + " | ".join(f"mode {k + 1}" for k in range(N_MODES)) + " |"
@@ -134,7 +138,7 @@ def facts() -> str:
 def _tendon_facts(cfg, par) -> str:
     """Tendon weights of patch 1 and its local compliance sum_j w_j^2 / k_j (the tendon's static
     stretch per unit tendon force) relative to the FE patch's l_p / EI_p."""
-    from flexsim.section import patch_section
+    from flexsim.link import patch_section
 
     w = par.patch_weights[0]
     on = np.nonzero(w)[0]
@@ -275,27 +279,15 @@ def scene_figure(path: Path) -> None:
         plt.imsave(path, renderer.render())
 
 
-def _put(text: str, name: str, body: str) -> str:
-    pattern = re.compile(rf"(<!-- BEGIN {name} -->).*?(<!-- END {name} -->)", re.S)
-    if not pattern.search(text):
-        raise SystemExit(f"no block '{name}'")
-    return pattern.sub(lambda m: f"{m.group(1)}\n{body}\n{m.group(2)}", text)
-
-
 DETERMINISTIC = {"chain-table": table, "chain-damping": damping, "chain-facts": facts}
 
 
 def check() -> int:
-    stale = []
     blocks = {name: f() for name, f in DETERMINISTIC.items()}
-    for path, names in ((ROOT / "README.md", ["chain-table"]),
-                        (ROOT / "docs" / "chain.md", list(DETERMINISTIC))):
-        text = path.read_text()
-        for name in names:
-            if _put(text, name, blocks[name]) != text:
-                stale.append(f"{path.name}:{name}")
-    if stale:
-        print("stale: " + ", ".join(stale) + " (run scripts/chain_table.py)", file=sys.stderr)
+    bad = (_docs.stale(ROOT / "README.md", {"chain-table": blocks["chain-table"]})
+           + _docs.stale(ROOT / "docs" / "chain.md", blocks))
+    if bad:
+        print("stale: " + ", ".join(bad) + " (run scripts/chain_table.py)", file=sys.stderr)
         return 1
     return 0
 
@@ -312,13 +304,8 @@ def main() -> int:
     scene_figure(ROOT / "docs" / "chain_scene.png")
     for name, body in blocks.items():
         print(f"## {name}\n{body}\n")
-    doc = ROOT / "docs" / "chain.md"
-    text = doc.read_text()
-    for name, body in blocks.items():
-        text = _put(text, name, body)
-    doc.write_text(text)
-    readme = ROOT / "README.md"
-    readme.write_text(_put(readme.read_text(), "chain-table", blocks["chain-table"]))
+    _docs.write(ROOT / "docs" / "chain.md", blocks)
+    _docs.write(ROOT / "README.md", {"chain-table": blocks["chain-table"]})
     return 0
 
 

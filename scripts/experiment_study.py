@@ -20,12 +20,10 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
 import sys
 from dataclasses import replace
 from pathlib import Path
 
-os.environ.setdefault("MUJOCO_GL", "egl")
 
 import matplotlib  # noqa: E402
 
@@ -35,10 +33,13 @@ import numpy as np  # noqa: E402
 import scipy.linalg  # noqa: E402
 from tqdm import tqdm  # noqa: E402
 
-from flexsim import config, eigen, fe, simulate  # noqa: E402
-from flexsim.sensing.discrete import closed_loop  # noqa: E402
-from flexsim.sensing.loop import experiment_config  # noqa: E402
-from flexsim.sensing.shapetape import rebuild  # noqa: E402
+from flexsim import config  # noqa: E402
+from flexsim.fe import eigen  # noqa: E402
+from flexsim import fe  # noqa: E402
+from flexsim.run.simulate import simulate  # noqa: E402
+from flexsim.analysis.sampled_stability import closed_loop  # noqa: E402
+from flexsim.run.scenarios import experiment_config  # noqa: E402
+from flexsim.experiment.shapetape import rebuild  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 DOC = ROOT / "docs" / "experiment.md"
@@ -90,7 +91,7 @@ def runs(cfg, bar):
         cg = scaled(cfg, g)
         for scen in ("ideal", "experiment"):
             base = experiment_config(cg) if scen == "ideal" else cg
-            res = simulate.simulate(base, c, scenario=scen)
+            res = simulate(base, c, scenario=scen)
             res.case = c if g == 1.0 else f"{c} x{g:g}"
             out[(c, g, scen)] = res
             bar.update(1)

@@ -14,9 +14,13 @@ from pathlib import Path
 
 import numpy as np
 
-from flexsim import analytic, config, eigen, fe
-from flexsim.section import bare_section, moment_constant, patch_section
-from flexsim.design import figures, joint, maps, report, thesis
+from flexsim.link import analytic
+from flexsim import config
+from flexsim.fe import eigen
+from flexsim import fe
+from flexsim.link import bare_section, moment_constant, patch_section
+from flexsim.analysis.design import joint, maps, report, thesis
+from flexsim.output.figures import design as figures
 
 ROOT = Path(__file__).resolve().parents[1]
 DOC = ROOT / "docs" / "design.md"

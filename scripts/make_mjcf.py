@@ -8,7 +8,7 @@ tests/test_chain_mjcf.py fails until this is rerun after any change to the build
 from pathlib import Path
 
 from flexsim import config
-from flexsim.commands import export_mjcf
+from flexsim.cli.commands import export_mjcf
 
 if __name__ == "__main__":
     out = Path(__file__).resolve().parents[1] / "mjcf" / "flexible_link.xml"

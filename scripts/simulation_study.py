@@ -11,26 +11,29 @@ from __future__ import annotations
 
 import argparse
 import io
-import os
 import subprocess
 import sys
 from contextlib import redirect_stdout
 from dataclasses import replace
 from pathlib import Path
 
-os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np  # noqa: E402
 from tqdm import tqdm  # noqa: E402
 
 from controllers import PztFeedback  # noqa: E402
-from flexsim import config, eigen, fe, fe_sim, plots  # noqa: E402
-from flexsim.simulate import simulate  # noqa: E402
+from flexsim import config  # noqa: E402
+from flexsim.fe import eigen  # noqa: E402
+from flexsim import fe  # noqa: E402
+from flexsim.fe.modal import Modal  # noqa: E402
+from flexsim.fe.slewing import slewing_eigenvalues  # noqa: E402
+from flexsim.output.figures import slew as plots  # noqa: E402
+from flexsim.run.simulate import simulate  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 DOC = ROOT / "docs" / "simulation.md"
 FIG = ROOT / "docs" / "figures" / "simulation"
-L_CONFIG = ROOT / "configs" / "ltype_tip.toml"
+L_CONFIG = "ltype_tip"  # the preset (flexsim/config/presets/ltype_tip.toml)
 CASES = [("hub", "hub", None), ("hub_ltype", "hub", L_CONFIG), ("L", "L", L_CONFIG),
          ("L_3patch", "L", None), ("A", "A", None), ("composite", "composite", None)]
 
@@ -41,8 +44,8 @@ def mm(x):
 
 def slewing_eigen(cfg, controller):
     """The first 3 flexible modes' eigenvalues of the linearised slewing system
-    (:func:`flexsim.fe_sim.slewing_eigenvalues`) and the largest real part of all."""
-    lam = fe_sim.slewing_eigenvalues(cfg, PztFeedback.from_config(cfg, controller))
+    (:func:`flexsim.fe.slewing.slewing_eigenvalues`) and the largest real part of all."""
+    lam = slewing_eigenvalues(cfg, PztFeedback.from_config(cfg, controller))
     osc = lam[lam.imag > 1e-6]
     osc = osc[np.argsort(osc.imag)]
     return osc[:3], float(lam.real.max())
@@ -124,9 +127,9 @@ def section_window(out):
         "persist, short enough for `make run`. The settling band is 1 mm (`sim.settle_band_m`).\n"
         "\nL-type feedback on the three-patch layout has modes with positive real parts "
         "(max Re above): it is unstable, as the Lyapunov rate (2.46) allows; "
-        "`flexsim simulate --controller L --config configs/three_patch.toml` stops with a clear "
+        "`flexsim simulate --controller L --config three_patch` stops with a clear "
         "message (FE) or ends saturated (MuJoCo, marked not stable). The thesis's L-type case "
-        "is the tip patch, `configs/ltype_tip.toml` (Table 4.2's L-type column), and that is "
+        "is the tip patch, the preset `ltype_tip` (Table 4.2's L-type column), and that is "
         "what `flexsim simulate --controller L` runs when no `--config` is given.\n")
 
 
@@ -145,7 +148,7 @@ def section_modes(out):
                "L tip patch: max Re (1/s) |")
     out.append("|---|---|---|---|---|---|")
     for m in (10, 20, 40, 80, 120, model.n_dof):
-        md, lmd = fe_sim.Modal(model, m), fe_sim.Modal(lmodel, m)
+        md, lmd = Modal(model, m), Modal(lmodel, m)
         dm = eigen.damped_modes(np.eye(md.omega.size),
                                 md.damping(k_L, k_A, np.ones(len(k_L), bool)), md.k, 3)
         lk = np.array([p.k_L for p in lcfg0.patches])
@@ -264,7 +267,7 @@ def section_convergence(out, coarse):
     out.append("## Step convergence\n")
     out.append(f"Post-slew RMS tip deflection at each case's step h "
                f"({config.defaults().sim.timestep_s:g} s, the default; "
-               "2.5e-4 s for the tip-patch layout, see `configs/ltype_tip.toml`) and at h/2, "
+               "2.5e-4 s for the tip-patch layout, see the preset `ltype_tip`) and at h/2, "
                "default slew and window (bar: < 1 % change):\n")
     out.append("| case | model | h (s) | RMS at h (mm) | RMS at h/2 (mm) | change | stable (h, h/2) |")
     out.append("|---|---|---|---|---|---|---|")

@@ -10,23 +10,24 @@ from __future__ import annotations
 import argparse
 import contextlib
 import io
-import re
 import sys
-from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+from _docs import ROOT, stale, write
+
 README = ROOT / "README.md"
 
 
 def _defaults() -> str:
-    text = (ROOT / "flexsim" / "defaults.toml").read_text()
+    text = (ROOT / "flexsim" / "config" / "defaults.toml").read_text()
     return f"```toml\n{text.rstrip()}\n```"
 
 
 def _modes() -> str:
     from flexsim.cli import main
 
-    from flexsim import config, eigen, fe
+    from flexsim import config
+    from flexsim.fe import eigen
+    from flexsim import fe
 
     buf = io.StringIO()
     with contextlib.redirect_stdout(buf):
@@ -56,31 +57,18 @@ BLOCKS = {
 }
 
 
-def render(text: str, names=None) -> str:
-    for name, (producer, _) in BLOCKS.items():
-        if names is not None and name not in names:
-            continue
-        pattern = re.compile(rf"(<!-- BEGIN {name} -->).*?(<!-- END {name} -->)", re.S)
-        if not pattern.search(text):
-            raise SystemExit(f"README.md has no block '{name}'")
-        text = pattern.sub(lambda m: f"{m.group(1)}\n{producer()}\n{m.group(2)}", text)
-    return text
-
-
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--check", action="store_true", help="exit 1 if a deterministic block is stale")
     args = ap.parse_args()
-    old = README.read_text()
     if args.check:
-        names = [n for n, (_, det) in BLOCKS.items() if det]
-        if render(old, names) != old:
-            print("README.md is stale: run scripts/update_readme.py", file=sys.stderr)
+        bad = stale(README, {n: producer() for n, (producer, det) in BLOCKS.items() if det})
+        if bad:
+            print(f"stale: {', '.join(bad)} (run scripts/update_readme.py)", file=sys.stderr)
             return 1
         return 0
-    new = render(old)
-    README.write_text(new)
-    print("README.md updated" if new != old else "README.md already up to date")
+    changed = write(README, {n: producer() for n, (producer, _) in BLOCKS.items()})
+    print("README.md updated" if changed else "README.md already up to date")
     return 0
 
 

@@ -1,3 +1,1 @@
-import os
-
-os.environ.setdefault("MUJOCO_GL", "egl")  # before any test module imports mujoco
+import flexsim._mujoco  # noqa: F401  (sets MUJOCO_GL before any test module imports mujoco)

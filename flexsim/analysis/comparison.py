@@ -1,0 +1,83 @@
+"""The comparison of :command:`flexsim compare`: the cases of Fig. 4.21 on both models, run in
+order on one or more processes, summarised against the hub-only run, and the two models' agreement.
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import replace
+
+import numpy as np
+
+from ..run.simulate import simulate
+
+
+def cases(cfg, l_cfg) -> list[tuple]:
+    """[(case, controller, config)]: hub-only, L, A and composite on ``cfg``; when the L-type
+    layout ``l_cfg`` is another configuration, L and its own hub-only reference run on it."""
+    out = [("hub", "hub", cfg), ("A", "A", cfg), ("composite", "composite", cfg)]
+    if l_cfg is cfg:
+        out.insert(1, ("L", "L", cfg))
+    else:
+        out[1:1] = [("hub_ltype", "hub", l_cfg), ("L", "L", l_cfg)]
+    return out
+
+
+def run_case(job):
+    """One (case, controller, config, model) job: its :class:`flexsim.run.Result`, labelled."""
+    case, controller, c, model = job
+    return replace(simulate(c, controller, model), case=case)
+
+
+def run_all(jobs, n_proc: int) -> list:
+    """Run every (case, controller, config, model) job, in order, on up to n_proc processes."""
+    from tqdm import tqdm
+
+    bar = tqdm(total=len(jobs), desc="compare", unit="run", file=sys.stderr)
+    try:
+        if n_proc == 1:
+            out = []
+            for job in jobs:
+                out.append(run_case(job))
+                bar.update()
+            return out
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(n_proc) as pool:
+            futures = [pool.submit(run_case, job) for job in jobs]
+            for f in futures:
+                f.add_done_callback(lambda _: bar.update())
+            return [f.result() for f in futures]
+    finally:
+        bar.close()
+
+
+def summarise(results) -> list[dict]:
+    """One row per run, with the reduction of the post-slew RMS against the hub-only run on the
+    same layout and model."""
+    rows = []
+    for r in results:
+        on_l_layout = r.case in ("L", "hub_ltype") and any(x.case == "hub_ltype" for x in results)
+        ref_case = "hub_ltype" if on_l_layout else "hub"
+        ref = next((x for x in results if x.case == ref_case and x.model == r.model), None)
+        row = r.to_json()
+        row["case"] = r.label
+        if ref is not None and ref.stable and r.stable and ref.metrics.tip_rms_after_slew_m > 0:
+            row["rms_reduction_vs_hub"] = 1.0 - r.metrics.tip_rms_after_slew_m / \
+                ref.metrics.tip_rms_after_slew_m
+        else:
+            row["rms_reduction_vs_hub"] = None
+        rows.append(row)
+    return rows
+
+
+def agreement(results) -> dict:
+    """RMS of (MuJoCo - FE) tip deflection of the hub-only case, relative to its peak."""
+    mj = next((r for r in results if r.case == "hub" and r.model == "mujoco"), None)
+    fe = next((r for r in results if r.case == "hub" and r.model == "fe"), None)
+    if mj is None or fe is None:
+        return {}
+    n = min(len(mj.t_s), len(fe.t_s))
+    diff = mj.tip_deflection_m[:n] - fe.tip_deflection_m[:n]
+    peak = max(mj.metrics.tip_peak_m, fe.metrics.tip_peak_m)
+    return {"hub_rms_diff_rel": float(np.sqrt(np.mean(diff**2)) / peak)}

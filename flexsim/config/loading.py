@@ -1,0 +1,180 @@
+"""Loading a configuration: TOML files and presets merged over the defaults, then ``--set``.
+
+A user file may set only some keys; the rest come from ``defaults.toml`` beside this module. A
+``[[patches]]`` list, when given, replaces the default list; ``patches = []`` gives the bare beam.
+``--set section.key=value`` overrides are applied last, with the value parsed as TOML
+(``--set patches=[]``, ``--set sim.bodies=30``,
+``--set 'patches=[{start_m=0.95, k_L=7000.0, k_A=0.0}]'``).
+
+Presets are package data (``flexsim/config/presets/*.toml``, found with
+:mod:`importlib.resources`, so they work from an installed wheel): ``load("ltype_tip")`` and
+``--config ltype_tip`` take a preset by its bare name when no file of that name exists.
+"""
+
+from __future__ import annotations
+
+import difflib
+import tomllib
+from dataclasses import MISSING, fields
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from .schema import LIST_SECTIONS, SECTIONS, Config, ConfigError, _check_layout
+
+_PACKAGE = resources.files(__package__)
+DEFAULTS = _PACKAGE / "defaults.toml"
+PRESETS = _PACKAGE / "presets"
+
+
+def presets() -> list[str]:
+    """Names of the shipped presets (``--config NAME``), sorted."""
+    return sorted(f.name.removesuffix(".toml") for f in PRESETS.iterdir()
+                  if f.name.endswith(".toml"))
+
+
+def preset_path(name: str):
+    """The preset ``name`` (bare, no ``.toml``) as an importlib.resources Traversable."""
+    if name not in presets():
+        raise ConfigError(f"--config {name!r}: no such preset; presets: {', '.join(presets())}")
+    return PRESETS / f"{name}.toml"
+
+
+
+
+def _suggest(key: str, known) -> str:
+    known = list(known)
+    close = difflib.get_close_matches(key, known, n=1, cutoff=0.5)
+    close = close or [k for k in known if k.startswith(key) or key.startswith(k.split("_")[0])]
+    return f"; did you mean '{close[0]}'?" if close else f"; known keys: {', '.join(sorted(known))}"
+
+
+def _coerce(where: str, f, value: Any) -> Any:
+    """Type-check one value against the dataclass field ``f``; ints are accepted for floats."""
+    t = f.type if isinstance(f.type, str) else f.type.__name__
+    if t == "float":
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError(f"{where} = {value!r}: expected a number")
+        value = float(value)
+    elif t == "int":
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(f"{where} = {value!r}: expected an integer")
+    elif t == "bool":
+        if not isinstance(value, bool):
+            raise ConfigError(f"{where} = {value!r}: expected true or false")
+    elif t == "str":
+        if not isinstance(value, str):
+            raise ConfigError(f"{where} = {value!r}: expected a string")
+    allowed = f.metadata["check"](value)
+    if allowed is not None:
+        raise ConfigError(f"{where} = {value!r}: must be {allowed}")
+    return value
+
+
+def _build(cls: type, where: str, table: Any) -> Any:
+    if not isinstance(table, dict):
+        raise ConfigError(f"{where} = {table!r}: expected a table of keys")
+    known = {f.name: f for f in fields(cls)}
+    for key in table:
+        if key not in known:
+            raise ConfigError(f"{where}.{key}: unknown key{_suggest(key, known)}")
+    kwargs = {}
+    for name, f in known.items():
+        if name in table:
+            kwargs[name] = _coerce(f"{where}.{name}", f, table[name])
+        elif f.default is MISSING and f.default_factory is MISSING:
+            raise ConfigError(f"{where}.{name}: missing (required)")
+    return cls(**kwargs)
+
+
+def _merge(base: dict, override: dict) -> dict:
+    out = dict(base)
+    for key, value in override.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = _merge(out[key], value)
+        else:
+            out[key] = value  # lists (patches) replace, never merge
+    return out
+
+
+def _parse_value(text: str) -> Any:
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text  # a bare word is a string: --set maneuver.profile=cycloidal
+
+
+def apply_override(data: dict, assignment: str) -> dict:
+    """Apply one ``section.key=value`` (or ``patches=[...]``, ``patches.1.k_A=...``)."""
+    if "=" not in assignment:
+        raise ConfigError(f"--set {assignment!r}: expected section.key=value")
+    path, text = assignment.split("=", 1)
+    keys = path.strip().split(".")
+    value = _parse_value(text.strip())
+    data = _merge(data, {})
+    node: Any = data
+    for i, key in enumerate(keys[:-1]):
+        here = ".".join(keys[: i + 1])
+        if isinstance(node, list):
+            if not key.isdigit() or int(key) >= len(node):
+                raise ConfigError(f"--set {path}: {here} is not a patch index (0..{len(node) - 1})")
+            node[int(key)] = dict(node[int(key)])
+            node = node[int(key)]
+        else:
+            if key not in node:
+                known = list(SECTIONS) + list(LIST_SECTIONS)
+                raise ConfigError(f"--set {path}: unknown section '{here}'{_suggest(key, known)}")
+            node[key] = list(node[key]) if isinstance(node[key], list) else dict(node[key])
+            node = node[key]
+    node[keys[-1]] = value
+    return data
+
+
+def from_dict(data: dict) -> Config:
+    """Validate a full configuration table (defaults already merged) into a :class:`Config`."""
+    for key in data:
+        if key not in SECTIONS and key not in LIST_SECTIONS:
+            known = list(SECTIONS) + list(LIST_SECTIONS)
+            raise ConfigError(f"[{key}]: unknown section{_suggest(key, known)}")
+    kwargs: dict[str, Any] = {}
+    for name, cls in SECTIONS.items():
+        kwargs[name] = _build(cls, name, data.get(name, {}))
+    for name, cls in LIST_SECTIONS.items():
+        items = data.get(name, [])
+        if not isinstance(items, list):
+            raise ConfigError(f"{name} = {items!r}: expected a list of tables ([[{name}]])")
+        kwargs[name] = tuple(_build(cls, f"{name}[{i}]", t) for i, t in enumerate(items))
+    cfg = Config(**kwargs)
+    _check_layout(cfg)
+    return cfg
+
+
+def _resolve(path):
+    """A file path as given, or a preset's bare name when no such file exists."""
+    if isinstance(path, (str, Path)) and not Path(path).exists() and str(path) in presets():
+        return preset_path(str(path))
+    return path
+
+
+def read_toml(path) -> dict:
+    """The TOML table of the file (or resource) at ``path``."""
+    p = Path(path) if isinstance(path, str) else path
+    try:
+        with p.open("rb") as fh:
+            return tomllib.load(fh)
+    except FileNotFoundError:
+        raise ConfigError(f"--config {str(p)!r}: no such file, nor a preset of that name "
+                          f"(presets: {', '.join(presets())})") from None
+    except tomllib.TOMLDecodeError as e:
+        raise ConfigError(f"--config {str(p)!r}: not valid TOML ({e})") from None
+
+
+def load(path: str | Path | None = None, overrides: list[str] | tuple[str, ...] = ()) -> Config:
+    """Defaults, then the file at ``path`` (if any; a preset's bare name, such as
+    ``"ltype_tip"``, when no such file exists), then each ``section.key=value`` override."""
+    data = read_toml(DEFAULTS)
+    if path is not None:
+        data = _merge(data, read_toml(_resolve(path)))
+    for assignment in overrides:
+        data = apply_override(data, assignment)
+    return from_dict(data)

@@ -1,0 +1,240 @@
+"""The configuration schema: frozen dataclasses, one per TOML section, SI units throughout.
+
+Each field carries a ``check`` (what values are allowed) and a ``doc`` in its metadata. No field
+has a default here except a patch's gains (a patch given without a gain has none): every other
+default lives in one checked-in file, ``flexsim/config/defaults.toml``, which
+:mod:`flexsim.config.loading` merges under every user file (a test checks that it sets every
+field). Every check raises :class:`ConfigError` (a ``ValueError``) whose message names the
+field, the value and what is allowed; the command line prints that one line and exits with
+status 2.
+
+Adding a section: write a frozen dataclass whose fields carry a ``check`` in their metadata, add
+it to :data:`SECTIONS` and a field of that name to :class:`Config`, and give its defaults in
+``defaults.toml``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Any, Callable
+
+
+class ConfigError(ValueError):
+    """A bad configuration value. The message is one line meant for the user."""
+
+
+# --- field checks: each returns None when the value is allowed, else a description of what is.
+
+
+def positive(v: float) -> str | None:
+    return None if math.isfinite(v) and v > 0 else "a finite number > 0"
+
+
+def nonnegative(v: float) -> str | None:
+    return None if math.isfinite(v) and v >= 0 else "a finite number >= 0"
+
+
+def finite(v: float) -> str | None:
+    return None if math.isfinite(v) else "a finite number"
+
+
+def at_least(lo: int) -> Callable[[int], str | None]:
+    def check(v: int) -> str | None:
+        return None if v >= lo else f"an integer >= {lo}"
+
+    return check
+
+
+def one_of(*choices: str) -> Callable[[str], str | None]:
+    def check(v: str) -> str | None:
+        return None if v in choices else "one of " + ", ".join(repr(c) for c in choices)
+
+    return check
+
+
+def anything(v: Any) -> str | None:
+    return None
+
+
+def _f(check: Callable, doc: str = "", **kw) -> Any:
+    return field(metadata={"check": check, "doc": doc}, **kw)
+
+
+# --- sections
+
+
+@dataclass(frozen=True)
+class Beam:
+    """The steel link. ``thickness_m`` is in the bending direction."""
+
+    length_m: float = _f(positive, "link length from the hub axis to the free end")
+    thickness_m: float = _f(positive, "thickness in the bending direction")
+    width_m: float = _f(positive, "width (out of the bending plane)")
+    youngs_modulus_pa: float = _f(positive)
+    density_kg_m3: float = _f(positive)
+    structural_damping_ratio: float = _f(
+        nonnegative, "damping ratio of clamped mode 1, stiffness-proportional (C = beta K, "
+        "beta = 2 zeta / omega_1): zeta_k = zeta omega_k / omega_1; 0 = none")
+
+
+@dataclass(frozen=True)
+class Pzt:
+    """One PZT patch type, bonded on ``faces`` faces (2: a pair, one on each face)."""
+
+    length_m: float = _f(positive)
+    thickness_m: float = _f(positive)
+    width_m: float = _f(positive)
+    youngs_modulus_pa: float = _f(positive)
+    density_kg_m3: float = _f(positive)
+    d31_m_per_v: float = _f(positive, "piezoelectric strain constant")
+    max_voltage_v: float = _f(positive, "amplifier limit; voltages saturate at +-max_voltage_v")
+    faces: int = _f(at_least(1), "faces covered at each patch location (1 or 2)")
+
+
+@dataclass(frozen=True)
+class Patch:
+    """One patch location and its feedback gains.
+
+    ``start_m``: distance of the hub-side edge from the hub; ``k_L`` in V s/m multiplies the
+    relative transverse velocity of the patch ends, ``k_A`` in V s/rad their relative rotation
+    rate (Eqs. 2.43, 2.45, 2.47).
+    """
+
+    start_m: float = _f(nonnegative)
+    k_L: float = _f(nonnegative, "L-type gain, V s/m", default=0.0)
+    k_A: float = _f(nonnegative, "A-type gain, V s/rad", default=0.0)
+
+
+@dataclass(frozen=True)
+class Hub:
+    inertia_kg_m2: float = _f(positive, "hub's own inertia about its axis (beam excluded)")
+    kp_nm_per_rad: float = _f(nonnegative, "PD proportional gain (2.39)")
+    kv_nms_per_rad: float = _f(nonnegative, "PD derivative gain (2.39)")
+
+
+@dataclass(frozen=True)
+class Maneuver:
+    mode: str = _f(one_of("pd", "prescribed"))
+    profile: str = _f(one_of("quintic", "cycloidal", "trapezoid", "table"))
+    angle_deg: float = _f(finite, "slew angle, degrees (the one user-facing angle unit)")
+    rise_time_s: float = _f(positive, "duration of the slew")
+    file: str = _f(anything, "CSV with columns t_s,theta_rad (profile = 'table')")
+
+    @property
+    def angle_rad(self) -> float:
+        return math.radians(self.angle_deg)
+
+
+@dataclass(frozen=True)
+class Sim:
+    duration_s: float = _f(positive)
+    timestep_s: float = _f(positive)
+    bodies: int = _f(at_least(2), "rigid bodies in the MuJoCo chain")
+    fe_elements: int = _f(at_least(1), "FE mesh: maximum element length is length_m / fe_elements")
+    fe_modes: int = _f(at_least(1), "clamped modes kept by the FE time-domain model (run.fe_run)")
+    settle_band_m: float = _f(positive, "settling band on |tip deflection| (metrics)")
+
+
+@dataclass(frozen=True)
+class Chain:
+    """The MuJoCo chain (docs/chain.md): stiffness tuning and integrator."""
+
+    tuned: bool = _f(anything, "tune hinge stiffnesses to the FE frequencies (false: bar chain)")
+    tune_modes: int = _f(at_least(1), "natural frequencies matched to FE (at most bodies // 3)")
+    integrator: str = _f(one_of("implicitfast", "implicit", "Euler", "RK4", "discrete"),
+                         "MuJoCo integrator of the chain")
+    layout: str = _f(one_of("nodes", "midpoints"),
+                     "patch edges at segment boundaries or at segment midpoints (docs/chain.md)")
+
+
+@dataclass(frozen=True)
+class Sensing:
+    """The experiment's sensing chain (section 5.2, App. B; docs/experiment.md). Used by
+    ``flexsim simulate --scenario experiment``. Curvatures in 1/m; see flexsim.experiment."""
+
+    zones: int = _f(at_least(1), "ShapeTape sensing zones, equal, over the link (thesis: 7)")
+    sample_rate_hz: float = _f(positive, "sampling and control update rate (thesis: 100 Hz)")
+    curvature_noise_per_m: float = _f(nonnegative, "white noise std of each zone reading, 1/m")
+    curvature_bias_per_m: float = _f(nonnegative, "std of each zone's constant bias, 1/m")
+    curvature_quantum_per_m: float = _f(nonnegative, "resolution of a zone reading, 1/m (0: none)")
+    differentiator_taps: int = _f(at_least(2), "samples in the least-squares FIR differentiator")
+    differentiator_order: int = _f(at_least(1), "degree of its polynomial fit")
+    filter_cutoff_hz: float = _f(positive, "Butterworth low-pass cut-off (thesis: 30 Hz)")
+    filter_order: int = _f(at_least(0), "Butterworth order (0: no filter)")
+    delay_s: float = _f(nonnegative, "transport delay of the half-duplex serial link, s")
+    seed: int = _f(at_least(0), "random seed of the noise and the biases")
+
+
+@dataclass(frozen=True)
+class Actuation:
+    """Amplifier and hub motor of the experiment (section 5.2, Pittman S14204)."""
+
+    amplifier_bandwidth_hz: float = _f(positive, "PZT amplifier first-order bandwidth, Hz")
+    motor_torque_constant_nm_per_a: float = _f(positive, "k_t")
+    motor_rotor_inertia_kg_m2: float = _f(positive, "J_m (reflected, it is part of hub.inertia)")
+    motor_electrical_time_constant_s: float = _f(nonnegative, "tau_E")
+    motor_viscous_nms_per_rad: float = _f(nonnegative, "K_D at the rotor")
+    gear_ratio: float = _f(positive, "motor turns per hub turn (assumed)")
+    motor_current_limit_a: float = _f(positive, "current limit; hub torque limit N k_t I_max")
+    encoder_resolution_deg: float = _f(nonnegative, "hub encoder resolution, degrees")
+    slew_time_s: float = _f(positive, "the experiment's slew duration (thesis: 22 s)")
+    hub_only_decay_s: float = _f(
+        nonnegative, "the experiment's hub-only vibration died out in this time (section 5.3); "
+        "sets the experiment's beam.structural_damping_ratio; 0 = keep the beam's")
+    hub_only_decay_factor: float = _f(
+        positive, "the amplitude ratio that 'died out' is read as (assumed)")
+
+
+@dataclass(frozen=True)
+class Config:
+    beam: Beam
+    pzt: Pzt
+    patches: tuple[Patch, ...]
+    hub: Hub
+    maneuver: Maneuver
+    sim: Sim
+    sensing: Sensing
+    actuation: Actuation
+    chain: Chain
+
+    def patch_intervals(self) -> list[tuple[float, float]]:
+        """``[(start_m, end_m), ...]`` of every patch, in configuration order."""
+        return [(p.start_m, p.start_m + self.pzt.length_m) for p in self.patches]
+
+    def with_patches(self, patches) -> "Config":
+        """A copy with another patch list (validated like a loaded one)."""
+        cfg = replace(self, patches=tuple(patches))
+        _check_layout(cfg)
+        return cfg
+
+
+SECTIONS: dict[str, type] = {
+    "beam": Beam,
+    "pzt": Pzt,
+    "hub": Hub,
+    "maneuver": Maneuver,
+    "sim": Sim,
+    "sensing": Sensing,
+    "actuation": Actuation,
+    "chain": Chain,
+}
+LIST_SECTIONS: dict[str, type] = {"patches": Patch}
+
+
+def _check_layout(cfg: Config) -> None:
+    """Patches must lie on the beam and must not overlap one another."""
+    length = cfg.beam.length_m
+    tol = 1e-12 * length
+    for i, (a, b) in enumerate(cfg.patch_intervals()):
+        if b > length + tol:
+            raise ConfigError(
+                f"patches[{i}].start_m = {a!r}: patch [{a:.4g}, {b:.4g}] m leaves the beam; "
+                f"must be <= beam.length_m - pzt.length_m = {length - cfg.pzt.length_m:.6g}")
+    order = sorted(range(len(cfg.patches)), key=lambda i: cfg.patches[i].start_m)
+    iv = cfg.patch_intervals()
+    for i, j in zip(order, order[1:]):
+        if iv[j][0] < iv[i][1] - tol:
+            raise ConfigError(
+                f"patches[{j}].start_m = {iv[j][0]!r}: overlaps patches[{i}] "
+                f"([{iv[i][0]:.4g}, {iv[i][1]:.4g}] m); must be >= {iv[i][1]:.6g}")

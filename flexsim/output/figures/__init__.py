@@ -1,0 +1,2 @@
+"""PNG figures (matplotlib, Agg): slews and comparisons (:mod:`.slew`), the design maps
+(:mod:`.design`)."""

@@ -1,0 +1,196 @@
+"""FE time-domain model of the slewing link: modal truncation and an exponential integrator.
+
+NumPy/SciPy only. The equations are those of :mod:`flexsim.fe` (Eq. (2.32) plus the geometric
+stiffness), with ``Ms = M - K_sigma``, hub inertia ``J = J_h + D``:
+
+    M d'' + A theta'' + [K - theta'^2 Ms] d = c b^T V
+    A^T d'' + (J + d^T Ms d) theta'' + 2 theta' d^T Ms d' = u
+
+Modal truncation. ``d = Phi eta`` with the first ``sim.fe_modes`` mass-normalised modes of the
+link clamped at a locked hub (patches included), so ``M -> I``, ``K -> diag(omega^2)``. Why: the
+ideal L-type law is non-collocated, and on the full 80-element model it destabilises modes far
+above 10^4 rad/s that the mesh does not converge (they move with the mesh) and no sensor or
+amplifier could follow; the thesis analyses the first 10 modes (Chapter 3). docs/simulation.md
+shows the truncation's convergence in ``fe_modes``.
+
+Integrator. The stiff part is linear: bending stiffness, hub PD (2.39) and the unsaturated PZT
+feedback ``V = -k_L l^T d' - k_A b^T d'`` (a damping matrix, :meth:`FEModel.feedback_damping`).
+With ``q = [eta, theta]`` and ``x = [q, q']`` it is ``x' = F x + E f(t)``; each step uses the exact
+discretisation ``x+ = Phi x + Gamma_a f_n + Gamma_1 f_{n+1}`` for ``f`` linear over the step
+(first-order hold), from one matrix exponential, so the feedback is integrated exactly however
+stiff (no explicit-update chatter). ``f`` holds the reference ``k_p theta_d`` (exact at both
+ends), the saturated channels' voltage (held at +-V_max over the step: a saturated channel leaves
+the damping matrix; one exponential per saturation pattern, cached) and the small nonlinear terms
+``theta'^2 Ms d``, ``-2 theta' d^T Ms d' - d^T Ms d theta''`` (extrapolated linearly from the last
+two steps: second order). In ``prescribed`` mode the hub row is dropped and theta, theta',
+theta'' come from the profile.
+
+:func:`run` returns the :class:`flexsim.run.Trajectory` that :func:`flexsim.run.simulate` turns
+into a Result.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import fe
+from ..fe.modal import Modal, discretise
+from ..fe.slewing import damping_matrix, system_matrices
+from .maneuver import Profile
+from .result import Trajectory
+
+FRAME_RATE_HZ = 50.0  # shape frames for drawing (Rerun, plots)
+
+
+
+
+
+
+
+
+
+
+
+
+def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
+        timestep_s: float | None = None, progress=None) -> Trajectory:
+    """Simulate ``cfg``'s link on the FE model under the PZT ``law`` and the hub ``profile``.
+
+    ``law``: a :class:`controllers.PztFeedback` (its gains enter the exact update; its
+    ``v_max`` the saturation). ``progress``: a callable ``progress(n_steps_done)`` or None.
+    Returns the run's :class:`flexsim.run.Trajectory`.
+    """
+    h = cfg.sim.timestep_s if timestep_s is None else timestep_s
+    T = cfg.sim.duration_s if duration_s is None else duration_s
+    n_steps = int(round(T / h))
+    model = fe.assemble(cfg)
+    md = Modal(model, cfg.sim.fe_modes, fe.structural_damping_beta(cfg))
+    m, p = md.omega.size, md.b.shape[0]
+    kp, kv = cfg.hub.kp_nm_per_rad, cfg.hub.kv_nms_per_rad
+    prescribed = cfg.maneuver.mode == "prescribed"
+    k_L, k_A, vmax = np.asarray(law.k_L, float), np.asarray(law.k_A, float), law.v_max
+
+    nq = m if prescribed else m + 1
+    Mq, Kq = system_matrices(md, cfg, prescribed)
+    cache: dict[bytes, tuple] = {}
+
+    def step_matrices(active):
+        key = active.tobytes()
+        if key not in cache:
+            Cq = damping_matrix(md, cfg, law, active, prescribed)
+            cache[key] = discretise(Mq, Cq, Kq, h) + (Cq,)
+        return cache[key]
+
+    t_all = np.arange(n_steps + 1) * h
+    th_d, th_d1, th_d2 = profile.angle(t_all), profile.rate(t_all), profile.accel(t_all)
+
+    def add_known(f, n):
+        """Add the reference forcing at step n (exact in time) to f, in place."""
+        if prescribed:
+            f[:m] -= md.a * th_d2[n]
+        else:
+            f[m] += kp * th_d[n]
+        return f
+
+    frame_every = max(1, int(round(1.0 / (FRAME_RATE_HZ * h))))
+    X = np.zeros((n_steps + 1, 2 * nq))
+    V = np.zeros((n_steps + 1, p))
+    torque_p = np.zeros(n_steps + 1)  # prescribed mode: computed in the loop
+    x = np.zeros(2 * nq)
+    theta_dd = 0.0
+    n_prev = None
+    all_active = np.ones(p, bool)
+    minv_m = None if prescribed else np.linalg.inv(Mq)[m]
+    stable, message, last = True, "", n_steps
+    for n in range(n_steps + 1):
+        q, qd = x[:nq], x[nq:]
+        eta, etad = q[:m], qd[:m]
+        if prescribed:
+            thd, thdd = th_d1[n], th_d2[n]
+        else:
+            thd = qd[m]
+        demand = -k_L * (md.l @ etad) - k_A * (md.b @ etad)
+        sat = None
+        if p and np.abs(demand).max() > vmax:
+            volt = np.clip(demand, -vmax, vmax)
+            active = np.abs(demand) <= vmax
+            sat = np.zeros(nq)
+            sat[:m] = md.c * md.b.T @ np.where(active, 0.0, volt)
+        else:
+            volt, active = demand, all_active
+        phi, ga, g1, Cq = step_matrices(active)
+        ms_eta = md.ms @ eta
+        quad = eta @ ms_eta
+        # Nonlinear forcing at this step (extrapolated over the step below).
+        nl = np.zeros(nq)
+        nl[:m] = thd**2 * ms_eta
+        if prescribed:
+            rhs = add_known(nl + (sat if sat is not None else 0.0), n) - Kq @ q - Cq @ qd
+            torque_p[n] = md.a @ rhs + (md.J + quad) * thdd + 2.0 * thd * (etad @ ms_eta)
+        else:
+            nl[m] = -2.0 * thd * (etad @ ms_eta) - quad * theta_dd
+            rhs = add_known(nl + (sat if sat is not None else 0.0), n) - Kq @ q - Cq @ qd
+            theta_dd = minv_m @ rhs
+        X[n] = x
+        V[n] = volt
+        tip = md.tip @ eta
+        if not abs(tip) <= cfg.beam.length_m or (n % 200 == 0 and not np.all(np.isfinite(x))):
+            stable, last = False, n
+            message = (f"FE run diverged at t = {t_all[n]:.4g} s: |tip deflection| = "
+                       f"{abs(tip):.3g} m exceeds the link length {cfg.beam.length_m:g} m "
+                       f"(or is not finite); series kept up to there")
+            break
+        if n == n_steps:
+            break
+        # Exact step with first-order hold on the forcing.
+        nl_next = nl if n_prev is None else 2.0 * nl - n_prev
+        f0 = add_known(nl.copy() if sat is None else nl + sat, n)
+        f1 = add_known(nl_next if sat is None else nl_next + sat, n + 1)
+        n_prev = nl
+        x = phi @ x + ga @ f0 + g1 @ f1
+        if progress is not None and n % 1000 == 999:
+            progress(1000)
+
+    # Series from the stored states (vectorised).
+    sl = slice(0, last + 1)
+    X, V, t = X[sl], V[sl], t_all[sl]
+    eta, etad = X[:, :m], X[:, nq: nq + m]
+    if prescribed:
+        th, thd, torque = th_d[sl], th_d1[sl], torque_p[sl]
+    else:
+        th, thd = X[:, m], X[:, nq + m]
+        torque = kp * (th_d[sl] - th) - kv * thd
+    a_sig, l_sig = etad @ md.b.T, etad @ md.l.T
+    quad = np.einsum("ti,ti->t", eta, eta @ md.ms.T)
+    dth = th - th_d[sl]
+    out = {
+        "t_s": t, "hub_angle_rad": th, "hub_rate_rad_s": thd, "hub_ref_rad": th_d[sl],
+        "hub_torque_nm": torque, "tip_deflection_m": eta @ md.tip, "voltage_v": V,
+        "a_signal_rad_s": a_sig, "l_signal_m_s": l_sig,
+        "kinetic_j": 0.5 * (np.einsum("ti,ti->t", etad, etad) + 2.0 * thd * (etad @ md.a)
+                            + thd**2 * (md.J + quad)),
+        "strain_j": 0.5 * np.einsum("ti,ti->t", eta, eta @ md.k),
+        "hub_spring_j": 0.5 * kp * dth**2, "hub_power_w": thd * torque,
+        "pzt_power_w": md.c * np.einsum("tp,tp->t", V, a_sig),
+        "hub_spring_rate_w": kp * dth * (thd - th_d1[sl]),
+    }
+    fi = np.arange(0, last + 1, frame_every)
+    frames_t, frames_eta = t[fi], eta[fi]
+    w_nodes = _node_deflections(md, np.asarray(frames_eta).reshape(-1, m))
+    x_nodes = model.mesh.nodes_m
+    xy = np.stack([np.broadcast_to(x_nodes, w_nodes.shape), w_nodes], axis=-1)
+    out.update(frame_t_s=np.asarray(frames_t), frame_nodes_hub_m=xy, stable=stable,
+               message=message, patch_spans_m=cfg.patch_intervals(),
+               info={"fe_modes": m, "fe_elements": model.mesh.n_elements,
+                     "omega_max_rad_s": float(md.omega[-1]),
+                     "saturation_patterns": len(cache)})
+    return Trajectory(**out)
+
+
+def _node_deflections(md: Modal, eta: np.ndarray) -> np.ndarray:
+    """(F, n_nodes) transverse deflection of every mesh node (root included), m, hub frame."""
+    w = eta @ md.phi[0::2].T
+    return np.concatenate([np.zeros((w.shape[0], 1)), w], axis=1)
+
+
+__all__ = ["run", "FRAME_RATE_HZ"]

@@ -1,0 +1,432 @@
+"""The MuJoCo run loop: the chain of :mod:`flexsim.chain` under the hub PD and a PZT law.
+
+Per step (``sim.timestep_s``, the chain's integrator, ``implicitfast`` by default):
+
+- hub: ``ctrl[hub] = theta_d(t)``; the ``position`` actuator is the PD (2.39) with its velocity
+  term integrated implicitly. In ``prescribed`` mode the hub follows the profile exactly instead:
+  its actuator is switched off, its DOF gets an armature :data:`PRESCRIBED_ARMATURE_FACTOR` times
+  the whole link's inertia, driven by ``armature * theta_d''``, and its angle and rate are reset
+  to the profile before every step; the torque a real hub needs is recovered from the reaction
+  ``armature * (theta_d'' - qacc_hub)``.
+- PZT i: the A-type part is an actuator velocity term (``actuator_biasprm[i, 2] = -k_A,i / c``,
+  so actuator force ``V_i = ctrl_i - k_A,i a_i``), treated implicitly by the integrator; MuJoCo
+  drops that derivative when the force is clamped (checked: ``qDeriv`` is 0 then), so the
+  saturated voltage is what acts.
+- The L-type part is non-collocated (sensed along ``l``, applied along the tendon), so it cannot
+  be an actuator velocity term; fed explicitly it chatters (at h = 5e-4 s already). It is applied by
+  backward Euler on top of each step: MuJoCo's step is affine in the PZT controls while no force
+  saturates, ``v+ = v_free + G V_L`` with ``G`` (nv, p) measured once at rest
+  (:func:`_ctrl_sensitivity`), so ``V_L = -K_L l(v+)`` solves to ``V_L = -S v_free`` with
+  ``S = (I + K_L L G)^-1 K_L L``; then ``qvel += G V_L`` and ``qpos += h G V_L``. The sum
+  ``V_A + V_L`` is clipped to +-max_voltage_v, as :class:`controllers.PztFeedback` does, and the
+  logged voltage is that sum.
+- The L signal is the hub-frame relative transverse velocity of the patch ends with the lever
+  arms of the undeformed chain (:func:`flexsim.chain.lever_arms`); its relative error is of the order of the
+  squared hinge angles (1e-8 here), checked against the chain's sensors in the tests.
+
+The loop runs compiled (:mod:`flexsim.run._kernels`, Numba) unless the sampled experiment loop drives it
+or Numba is missing; the Python loop does the same steps (tested equal).
+
+Logged per step: qpos, qvel and actuator forces (the voltages actually applied, V). Shapes, the
+tip, the kinetic energy (:func:`planar_kinetic_energy`, equal to MuJoCo's ``mj_energyVel``) and
+the strain energy (the hinge springs' ``1/2 k q^2``) are computed afterwards, exactly, from the
+planar kinematics of the chain (:func:`planar_nodes`).
+"""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+
+from .. import chain
+from .._mujoco import mujoco
+from . import _kernels
+from .maneuver import Profile
+from .result import Trajectory
+
+FRAME_RATE_HZ = 50.0
+CHECK_EVERY = 200  # steps between divergence checks
+PROGRESS_EVERY = 1000  # steps between progress reports
+PRESCRIBED_ARMATURE_FACTOR = 1.0e4
+
+
+def planar_nodes(nodes_m: np.ndarray, hinge_q: np.ndarray) -> np.ndarray:
+    """(..., N+1, 2) node positions in the hub frame from hinge angles (..., N), exact.
+
+    Segment k (length ``nodes_m[k+1] - nodes_m[k]``) points along the cumulative angle
+    ``sum_{j<=k} q_j``."""
+    seg = np.diff(nodes_m)
+    phi = np.cumsum(hinge_q, axis=-1)
+    steps = np.stack([seg * np.cos(phi), seg * np.sin(phi)], axis=-1)
+    zero = np.zeros(hinge_q.shape[:-1] + (1, 2))
+    return np.concatenate([zero, np.cumsum(steps, axis=-2)], axis=-2)
+
+
+def planar_tip_deflection(nodes_m: np.ndarray, hinge_q: np.ndarray) -> np.ndarray:
+    """(...,) the tip's y in the hub frame, the last node of :func:`planar_nodes`, without the
+    other nodes: ``sum_k seg_k sin(sum_{j<=k} q_j)``."""
+    return np.sin(np.cumsum(hinge_q, axis=-1)) @ np.diff(nodes_m)
+
+
+_COMPILED: dict = {}
+_COMPILED_MAX = 8
+
+
+def _compiled(cfg):
+    """The compiled chain of ``cfg`` (tuning ~1 s, building the MJCF ~50 ms), cached on
+    :func:`flexsim.chain.model_key` (what the model depends on: never the gains, the maneuver
+    or the window); callers copy it before editing."""
+    key = chain.model_key(cfg)
+    if key not in _COMPILED:
+        if len(_COMPILED) >= _COMPILED_MAX:
+            _COMPILED.pop(next(iter(_COMPILED)))
+        _COMPILED[key] = chain.build_model(cfg)
+    return _COMPILED[key]
+
+
+def prepare(cfg, law):
+    """Build the chain and wire ``law`` into it. Returns ``(model, data, signals, extras)``."""
+    model, info = _compiled(cfg)
+    model = copy.copy(model)  # a deep copy of the mjModel: prepare edits it below
+    model.opt.timestep = cfg.sim.timestep_s
+    _skip_unused_stages(model)
+    sig = chain.ChainSignals(model)
+    c = info.moment_constant_nm_per_v
+    for i, aid in enumerate(sig.pzt_actuator_ids):
+        model.actuator_biasprm[aid, 2] = -float(law.k_A[i]) / c
+        model.actuator_ctrllimited[aid] = 0
+    hub_joint = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "hub")
+    hub_dof = model.jnt_dofadr[hub_joint]
+    armature = 0.0
+    kinetic = planar_kinetic_energy(model)  # before the prescribed mode's armature
+    if cfg.maneuver.mode == "prescribed":
+        d0 = mujoco.MjData(model)
+        mujoco.mj_forward(model, d0)
+        full = np.zeros((model.nv, model.nv))
+        mujoco.mj_fullM(model, d0, full)
+        armature = PRESCRIBED_ARMATURE_FACTOR * float(full[hub_dof, hub_dof])
+        model.dof_armature[hub_dof] += armature
+        model.actuator_gainprm[sig.hub_actuator_id, 0] = 0.0
+        model.actuator_biasprm[sig.hub_actuator_id, :3] = 0.0
+    data = mujoco.MjData(model)
+    lmat = chain.lever_arms(info.params.nodes_m, cfg.patch_intervals())
+    gain = _ctrl_sensitivity(model, sig.pzt_actuator_ids)
+    tendons = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_TENDON, f"pzt{i + 1}")
+               for i in range(len(cfg.patches))]
+    return model, data, sig, {"info": info, "lmat": lmat, "c": c, "hub_dof": hub_dof,
+                              "hub_qpos": model.jnt_qposadr[hub_joint], "armature": armature,
+                              "tendon_w": _tendon_matrix(model, tendons), "gain": gain,
+                              "dof_q": _dof_qpos(model), "kinetic": kinetic,
+                              "stiffness": model.jnt_stiffness[model.dof_jntid[sig.hinge_qvel]]}
+
+
+def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
+        timestep_s: float | None = None, progress=None, sampled=None) -> Trajectory:
+    """Simulate ``cfg``'s chain under the PZT ``law`` and the hub ``profile``.
+
+    ``law``: a :class:`controllers.PztFeedback`. ``progress``: ``progress(n_steps_done)`` or None.
+    ``sampled``: None, or the sampled experiment loop (:class:`flexsim.run.experiment_loop.ExperimentLoop`,
+    issue 6), which then sets the hub ``ctrl`` and the PZT voltages at every step from its sensed
+    signals (the model gets its zero-gain ``internal_law``); its series come back as ``sensed``.
+    Returns the run's :class:`flexsim.run.Trajectory`.
+    """
+    if timestep_s is not None:
+        from dataclasses import replace
+
+        cfg = replace(cfg, sim=replace(cfg.sim, timestep_s=timestep_s))
+    h = cfg.sim.timestep_s
+    T = cfg.sim.duration_s if duration_s is None else duration_s
+    n_steps = int(round(T / h))
+    model, data, sig, ex = prepare(cfg, law if sampled is None else sampled.internal_law)
+    check_step(model, cfg)
+    if sampled is not None:
+        sampled.attach(model, sig, ex["hub_qpos"])
+        law = sampled.internal_law
+    lmat, c, hub_dof, arm = ex["lmat"], ex["c"], ex["hub_dof"], ex["armature"]
+    hub_q = ex["hub_qpos"]
+    hq, hv = sig.hinge_qpos, sig.hinge_qvel
+    pz = sig.pzt_actuator_ids
+    hub_act = sig.hub_actuator_id
+    prescribed = cfg.maneuver.mode == "prescribed"
+    k_L = np.asarray(law.k_L, float)
+    use_l = bool(np.any(k_L != 0.0))
+    l_part = LPart(model, sig, ex, law)
+    t_all = np.arange(n_steps + 1) * h
+    th_d, th_d1, th_d2 = profile.angle(t_all), profile.rate(t_all), profile.accel(t_all)
+
+    qpos = np.zeros((n_steps + 1, model.nq))
+    qvel = np.zeros((n_steps + 1, model.nv))
+    force = np.zeros((n_steps + 1, model.nu))
+    v_l = np.zeros((n_steps + 1, len(pz)))
+    qacc_hub = np.zeros(n_steps + 1)
+    stable, message, last = True, "", n_steps
+    # The loop is the run's hot path (scripts/bench.py): compiled where Numba is there
+    # (flexsim.run._kernels), else in Python with views of MjData bound once. Either way nothing is done
+    # in it that can be done afterwards (energies, shapes, signals come from the states).
+    d_qpos, d_qvel, d_ctrl, d_force = data.qpos, data.qvel, data.ctrl, data.actuator_force
+    step = mujoco.mj_step
+    kernel = _kernels.step_range if sampled is None else None
+    if kernel is not None:
+        jit_args = kernel_args(data, sig, ex, l_part, prescribed, (th_d, th_d1, th_d2),
+                               (qpos, qvel, force, v_l, qacc_hub), use_l=use_l)
+    n = 0
+    while n <= n_steps:
+        end = min(n_steps + 1, (n // CHECK_EVERY + 1) * CHECK_EVERY)
+        if kernel is not None:
+            kernel(model._address, data._address, n, end, *jit_args)
+        else:
+            for k in range(n, end):
+                if prescribed:
+                    d_qpos[hub_q] = th_d[k]
+                    d_qvel[hub_dof] = th_d1[k]
+                    data.qfrc_applied[hub_dof] = arm * th_d2[k]
+                else:
+                    d_ctrl[hub_act] = th_d[k]
+                if sampled is not None:
+                    hub_ctrl, d_ctrl[pz] = sampled.control(t_all[k], data)
+                    if not prescribed:
+                        d_ctrl[hub_act] = hub_ctrl
+                qpos[k] = d_qpos
+                qvel[k] = d_qvel
+                step(model, data)
+                force[k] = d_force
+                if use_l:
+                    v_l[k] = l_part(data, force[k, pz])
+                if prescribed:
+                    qacc_hub[k] = data.qacc[hub_dof]
+        n = end
+        if not np.all(np.isfinite(d_qvel)) or np.max(np.abs(d_qpos[hq])) > 1.0:
+            stable, last = False, end - 1
+            message = (f"MuJoCo run diverged at t = {t_all[last]:.4g} s: a hinge angle exceeds "
+                       f"1 rad or the state is not finite; series kept up to there")
+            break
+        if progress is not None and end % PROGRESS_EVERY == 0:
+            progress(PROGRESS_EVERY)
+    sl = slice(0, last + 1)
+    qpos, qvel, force = qpos[sl], qvel[sl], force[sl]
+    force[:, pz] += v_l[sl]
+    t = t_all[sl]
+    nodes = ex["info"].params.nodes_m
+    hinge_q = qpos[:, hq]
+    volt = force[:, pz]
+    a_sig = qvel @ ex["tendon_w"].T
+    l_sig = qvel[:, hv] @ lmat.T
+    th, thd = qpos[:, hub_q], qvel[:, hub_dof]
+    kp = cfg.hub.kp_nm_per_rad
+    kin = ex["kinetic"](qpos, qvel)  # the link's own: without the prescribed mode's armature
+    strain = 0.5 * np.sum(ex["stiffness"] * hinge_q**2, axis=1)
+    if prescribed:
+        torque = arm * (th_d2[sl] - qacc_hub[sl])
+    else:
+        torque = force[:, hub_act]
+    dth = th - th_d[sl]
+    tip_w = planar_tip_deflection(nodes, hinge_q)
+    frame_every = max(1, int(round(1.0 / (FRAME_RATE_HZ * h))))
+    fi = np.arange(0, len(t), frame_every)
+    out = {
+        "t_s": t, "hub_angle_rad": th, "hub_rate_rad_s": thd, "hub_ref_rad": th_d[sl],
+        "hub_torque_nm": torque, "tip_deflection_m": tip_w,
+        "voltage_v": volt, "a_signal_rad_s": a_sig, "l_signal_m_s": l_sig,
+        "kinetic_j": kin, "strain_j": strain, "hub_spring_j": 0.5 * kp * dth**2,
+        "hub_power_w": thd * torque, "pzt_power_w": c * np.sum(volt * a_sig, axis=1),
+        "hub_spring_rate_w": kp * dth * (thd - th_d1[sl]),
+        "frame_t_s": t[fi], "frame_nodes_hub_m": planar_nodes(nodes, hinge_q[fi]),
+        "stable": stable, "message": message, "patch_spans_m": cfg.patch_intervals(),
+        "info": {"bodies": ex["info"].n_bodies, "tuned": bool(ex["info"].tuned),
+                 "integrator": cfg.chain.integrator},
+    }
+    if sampled is not None:
+        out["sensed"] = sampled.series()
+    return Trajectory(**out)
+
+
+def _skip_unused_stages(model) -> None:
+    """Switch off what the run never reads, for speed (about 1 us of a 7 us step): sensors (the
+    loop reads the state, the signals are computed from it afterwards) and, where the model has
+    nothing they could act on, collisions and the constraint solver. No physics changes."""
+    off = mujoco.mjtDisableBit
+    model.opt.disableflags |= int(off.mjDSBL_SENSOR)
+    if not (model.geom_contype.any() or model.geom_conaffinity.any()):
+        model.opt.disableflags |= int(off.mjDSBL_CONTACT)
+    if (model.neq == 0 and not model.jnt_limited.any() and not model.tendon_limited.any()
+            and not model.dof_frictionloss.any() and not model.tendon_frictionloss.any()):
+        model.opt.disableflags |= int(off.mjDSBL_CONSTRAINT)
+
+
+def planar_kinetic_energy(model):
+    """``kinetic(qpos, qvel)``: the kinetic energy (J) of every state of a run, (T, nq), (T, nv)
+    -> (T,), exactly as MuJoCo's ``mj_energyVel`` gives it (tests), but vectorised over time.
+
+    The chain is a serial planar linkage: body k >= 1 carries one hinge about z at its origin, so
+    its angle is phi_k = sum_{i<=k} q_i, its rate Omega_k = sum_{i<=k} q_i', and its centre of
+    mass c_k moves at z x (Omega_k c_k - sum_{i<=k} q_i' o_i) (o_i: hinge i's position): two
+    cumulative sums instead of a mass matrix per state. Raises ValueError on any other tree."""
+    nb = model.nbody
+    ok = (model.njnt == nb - 1 and model.nv == model.nq == nb - 1
+          and np.all(model.jnt_type == mujoco.mjtJoint.mjJNT_HINGE)
+          and np.array_equal(model.jnt_bodyid, np.arange(1, nb))
+          and np.array_equal(model.body_parentid[1:], np.arange(nb - 1))
+          and np.allclose(model.jnt_axis, [0, 0, 1]) and np.allclose(model.jnt_pos, 0)
+          and np.allclose(model.body_quat[1:], [1, 0, 0, 0]) and np.allclose(model.body_pos[:, 2], 0))
+    if not ok:
+        raise ValueError("planar_kinetic_energy: the model is not a serial chain of z hinges")
+    pos = model.body_pos[1:, :2].copy()       # o_k - o_{k-1} in body k-1's frame
+    com = model.body_ipos[1:, :2].copy()      # c_k - o_k in body k's frame
+    mass = model.body_mass[1:].copy()
+    izz = np.empty(nb - 1)
+    for k in range(1, nb):
+        rot = np.zeros(9)
+        mujoco.mju_quat2Mat(rot, model.body_iquat[k])
+        rot = rot.reshape(3, 3)
+        izz[k - 1] = (rot @ np.diag(model.body_inertia[k]) @ rot.T)[2, 2]
+    armature = model.dof_armature.copy()
+
+    def kinetic(qpos, qvel):
+        if _kernels.kinetic is not None:
+            q, w = np.atleast_2d(np.asarray(qpos, float)), np.atleast_2d(np.asarray(qvel, float))
+            out = np.empty(len(q))
+            _kernels.kinetic(np.ascontiguousarray(q), np.ascontiguousarray(w), pos, com, mass, izz,
+                         armature, out)
+            return out
+        # Bodies along the first axis (cumulative sums over bodies run across whole rows).
+        q = np.ascontiguousarray(np.atleast_2d(qpos).T)
+        w = np.ascontiguousarray(np.atleast_2d(qvel).T)
+        # |v| is the same in any frame turned by a fixed angle at each instant: use the hub's
+        # (hub angle dropped), which is also where the trigonometry is cheapest.
+        phi = np.cumsum(q, axis=0)
+        phi -= q[:1]
+        cos, sin = np.cos(phi), np.sin(phi)
+        ox = np.empty_like(phi)
+        oy = np.empty_like(phi)
+        ox[0], oy[0] = pos[0, 0], pos[0, 1]
+        ox[1:] = cos[:-1] * pos[1:, :1] - sin[:-1] * pos[1:, 1:]
+        oy[1:] = sin[:-1] * pos[1:, :1] + cos[:-1] * pos[1:, 1:]
+        np.cumsum(ox, axis=0, out=ox)
+        np.cumsum(oy, axis=0, out=oy)
+        omega = np.cumsum(w, axis=0)
+        vx = omega * (ox + cos * com[:, :1] - sin * com[:, 1:]) - np.cumsum(w * ox, axis=0)
+        vy = omega * (oy + sin * com[:, :1] + cos * com[:, 1:]) - np.cumsum(w * oy, axis=0)
+        return 0.5 * (mass @ (vx * vx + vy * vy) + izz @ omega**2 + armature @ w**2)
+
+    return kinetic
+
+
+def kernel_args(data, sig, ex, l_part: "LPart", prescribed: bool, reference, logs, *,
+                use_l: bool, log: bool = True) -> tuple:
+    """The arguments of the compiled loop (:data:`flexsim._kernels.step_range`) after its model and
+    data addresses and step range: ``reference`` = (theta_d, theta_d', theta_d'') per step,
+    ``logs`` = (qpos, qvel, force, V_L, hub qacc) arrays it fills. ``use_l``/``log`` off leave
+    out the L part / the logging (``scripts/bench.py`` times the parts so)."""
+    th_d, th_d1, th_d2 = reference
+    return (bool(prescribed), th_d, th_d1, th_d2, float(ex["armature"]), int(ex["hub_qpos"]),
+            int(ex["hub_dof"]), int(sig.hub_actuator_id), data.qpos, data.qvel, data.ctrl,
+            data.actuator_force, data.qfrc_applied, data.qacc, *logs, l_part.s_full,
+            l_part.gain, l_part.h_gain, np.asarray(ex["dof_q"], np.int64),
+            np.asarray(sig.pzt_actuator_ids, np.int64), l_part.v_max, bool(use_l), bool(log))
+
+
+def omega_max(model) -> float:
+    """Highest natural frequency (rad/s) of the chain's joint springs at rest (hub included)."""
+    import scipy.linalg
+
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    full = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, full)
+    k = np.diag(model.jnt_stiffness[model.dof_jntid])
+    return float(np.sqrt(np.abs(scipy.linalg.eigh(k, full, eigvals_only=True)).max()))
+
+
+def check_step(model, cfg) -> None:
+    """Raise :class:`flexsim.config.ConfigError` before a run whose step breaks the explicit
+    spring limit ``h < 2/omega_max`` of the chain (MuJoCo's joint springs are explicit, so such a
+    run can only blow up); the message names the largest step that holds."""
+    from ..config import ConfigError
+
+    h, w = model.opt.timestep, omega_max(model)
+    if h * w >= 2.0:
+        raise ConfigError(
+            f"sim.timestep_s = {h:g}: the MuJoCo chain ({cfg.sim.bodies} bodies) has a spring mode "
+            f"at omega_max = {w:.0f} rad/s, so its explicit joint springs need a step below "
+            f"2/omega_max = {2.0 / w:.3g} s; use sim.timestep_s <= {_round_down(1.75 / w):g}")
+
+
+def _round_down(x: float) -> float:
+    """x rounded down to 2 significant digits."""
+    e = 10.0 ** np.floor(np.log10(x) - 1)
+    return float(np.floor(x / e) * e)
+
+
+def _dof_qpos(model) -> np.ndarray:
+    """qpos index of every DOF (all joints are hinges)."""
+    return np.array([model.jnt_qposadr[model.dof_jntid[k]] for k in range(model.nv)])
+
+
+def _ctrl_sensitivity(model, actuator_ids) -> np.ndarray:
+    """(nv, p) change of the next velocity per unit ctrl of each PZT actuator over one step, at
+    rest. The step is affine in ctrl while no force saturates, so this is exact there; it
+    varies with the configuration only through the mass matrix (second order in deflection)."""
+    data = mujoco.MjData(model)
+    mujoco.mj_step(model, data)
+    v0 = data.qvel.copy()
+    out = np.zeros((model.nv, len(actuator_ids)))
+    for i, aid in enumerate(actuator_ids):
+        mujoco.mj_resetData(model, data)
+        data.ctrl[aid] = 1.0
+        mujoco.mj_step(model, data)
+        out[:, i] = data.qvel - v0
+    return out
+
+
+def _tendon_matrix(model, tendon_ids) -> np.ndarray:
+    """(p, nv) coefficients of the fixed patch tendons: A signal = ``W @ qvel`` (rad/s)."""
+    w = np.zeros((len(tendon_ids), model.nv))
+    for i, tid in enumerate(tendon_ids):
+        adr, num = model.tendon_adr[tid], model.tendon_num[tid]
+        for k in range(adr, adr + num):
+            w[i, model.jnt_dofadr[model.wrap_objid[k]]] = model.wrap_prm[k]
+    return w
+
+
+class LPart:
+    """The backward-Euler L-type correction applied after each ``mj_step`` (module docstring).
+
+    ``l_part(data, v_a)`` takes the A-part voltages MuJoCo just applied (p,), corrects
+    ``data.qvel`` and ``data.qpos`` and returns the L-part voltages V_L (p,) with the sum
+    ``v_a + V_L`` clipped to +-v_max (the compiled loop, :mod:`flexsim.run._kernels`, does the same)."""
+
+    def __init__(self, model, sig, ex, law):
+        k_L = np.asarray(law.k_L, float)
+        p = len(k_L)
+        hv = sig.hinge_qvel
+        s_mat = np.linalg.solve(np.eye(p) + k_L[:, None] * (ex["lmat"] @ ex["gain"][hv]),
+                                k_L[:, None] * ex["lmat"]) if p else np.zeros((0, len(hv)))
+        self.s_full = np.zeros((p, model.nv))
+        self.s_full[:, hv] = s_mat
+        self.gain = ex["gain"]
+        self.h_gain = model.opt.timestep * ex["gain"]
+        self.dof_q = ex["dof_q"]
+        self.qpos_is_dof = model.nq == model.nv and np.array_equal(self.dof_q, np.arange(model.nv))
+        self.v_max = float(law.v_max)
+
+    def __call__(self, data, v_a: np.ndarray) -> np.ndarray:
+        v_l = -(self.s_full @ data.qvel)
+        total = v_a + v_l
+        if np.abs(total).max() > self.v_max:
+            v_l = np.clip(total, -self.v_max, self.v_max) - v_a
+        data.qvel += self.gain @ v_l
+        if self.qpos_is_dof:
+            data.qpos += self.h_gain @ v_l
+        else:
+            data.qpos[self.dof_q] += self.h_gain @ v_l
+        return v_l
+
+
+def step_once(model, data, sig, ex, law, profile, l_part: LPart | None = None) -> None:
+    """One step of the loop of :func:`run` (pd mode), for interactive use (``flexsim view``).
+    ``l_part``: an :class:`LPart` for ``law`` (built here if None and the law has k_L)."""
+    data.ctrl[sig.hub_actuator_id] = float(profile.angle(data.time))
+    mujoco.mj_step(model, data)
+    if np.any(np.asarray(law.k_L) != 0.0):
+        (l_part or LPart(model, sig, ex, law))(data, data.actuator_force[sig.pzt_actuator_ids])

@@ -1,0 +1,137 @@
+"""One run API for both models: ``simulate(cfg, controller, model) -> Result``.
+
+    from flexsim import config
+    from flexsim.run.simulate import simulate
+    res = simulate(config.load(), controller="composite", model="mujoco")
+    res.tip_deflection_m, res.voltage_v, res.metrics.tip_rms_after_slew_m, res.to_json()
+
+Arguments: ``cfg`` a :class:`flexsim.config.Config`; ``controller`` one of ``hub``, ``L``,
+``A``, ``composite`` (:data:`controllers.CONTROLLERS`; gains from ``cfg.patches``) or a
+:class:`controllers.PztFeedback`; ``model`` ``mujoco`` (:mod:`flexsim.run.mujoco_run`, the chain of
+:mod:`flexsim.chain`) or ``fe`` (:mod:`flexsim.run.fe_run`); ``timestep_s`` / ``duration_s`` override
+``cfg.sim``; ``progress=True`` shows a tqdm bar on stderr. The hub profile is
+:func:`flexsim.run.maneuver.build` of ``cfg.maneuver`` (mode ``pd`` or ``prescribed``).
+
+:class:`Result` (SI units, hub frame; T samples at every step from t = 0, p patches):
+
+- ``t_s`` (T,); ``hub_angle_rad``, ``hub_rate_rad_s``, ``hub_ref_rad`` (theta_d), ``hub_torque_nm``;
+- ``tip_deflection_m`` (T,): transverse tip deflection in the hub frame;
+- ``voltage_v`` (T, p): applied (saturated) voltages; ``force_n`` (T, p): Eq. (4.1)
+  ``E_p d31 w_p V``; ``a_signal_rad_s``, ``l_signal_m_s`` (T, p): the A and L signals;
+- Lyapunov function (2.36) ``lyapunov_j = kinetic_j + strain_j + hub_spring_j`` and its rate
+  ``lyapunov_rate_w = hub_power_w + pzt_power_w + hub_spring_rate_w`` with ``hub_power_w =
+  theta' u``, ``pzt_power_w = sum_i c V_i a_i``, ``hub_spring_rate_w = k_p (theta - theta_d)
+  (theta' - theta_d')``; with the PD law this is (2.40) ``-k_v theta'^2 + d'^T F`` plus the
+  term of a moving reference that (2.37) drops;
+- ``frame_t_s`` (F,), ``frame_nodes_hub_m`` (F, n, 2): the link's shape at 50 Hz, node (x, y);
+- ``patch_spans_m``: [(start, end)] per patch; ``metrics``: :class:`flexsim.run.metrics.Metrics`;
+- ``stable``: False if the run diverged (it then stops and keeps what it logged, ``message``
+  says where) or if a voltage is still saturated over the last 10 % of the run (a limit cycle
+  of an unstable loop held by the amplifier limit).
+
+``Result.to_json()`` gives the keys of ``flexsim simulate --json``; ``Result.write_csv(path)``
+the columns of ``--csv`` (:meth:`Result.columns`).
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import replace as _replace
+
+import numpy as np
+
+from controllers import CONTROLLERS, PztFeedback
+
+from . import maneuver
+from .metrics import compute
+from .result import Result, Trajectory
+from ..link import block_force_per_volt
+
+MODELS = ("mujoco", "fe")
+SCENARIOS = ("ideal", "experiment")  # experiment: issue 6's sampled sensing chain
+END_WINDOW_FRACTION = 0.1  # persistent saturation over this last part of the run = unstable
+
+
+def law_for(cfg, controller) -> PztFeedback:
+    if isinstance(controller, PztFeedback):
+        return controller
+    return PztFeedback.from_config(cfg, controller)
+
+
+def simulate(cfg, controller="composite", model="mujoco", *, timestep_s=None, duration_s=None,
+             progress=False, scenario="ideal") -> Result:
+    """Run one slew; see the module docstring. Raises ValueError on a bad controller/model.
+
+    ``scenario="experiment"`` (MuJoCo only) runs the experiment of section 5.2 instead: the slew
+    of ``actuation.slew_time_s`` (:func:`flexsim.run.scenarios.experiment_config`) under the
+    sampled ShapeTape chain, amplifier and hub motor limits (:mod:`flexsim.experiment.sensor_chain`)."""
+    if scenario not in SCENARIOS:
+        raise ValueError(f"scenario = {scenario!r}: must be one of {', '.join(SCENARIOS)}")
+    if scenario == "experiment":
+        if model != "mujoco":
+            raise ValueError(f"scenario = 'experiment' needs model = 'mujoco', not {model!r}")
+        from .scenarios import experiment_config
+
+        cfg = experiment_config(cfg)
+    if model not in MODELS:
+        raise ValueError(f"model = {model!r}: must be one of {', '.join(MODELS)}")
+    if not isinstance(controller, PztFeedback) and controller not in CONTROLLERS:
+        raise ValueError(f"controller = {controller!r}: must be one of {', '.join(CONTROLLERS)}")
+    sim = cfg.sim
+    if timestep_s is not None or duration_s is not None:
+        sim = _replace(sim, timestep_s=timestep_s or sim.timestep_s,
+                       duration_s=duration_s or sim.duration_s)
+        cfg = _replace(cfg, sim=sim)
+    law = law_for(cfg, controller)
+    profile = maneuver.build(cfg)
+    extra = {}
+    if scenario == "experiment":
+        from .experiment_loop import ExperimentLoop
+
+        extra["sampled"] = ExperimentLoop(cfg, law, profile)
+    if model == "mujoco":
+        from . import mujoco_run as backend
+    else:
+        from . import fe_run as backend
+    n_steps = int(round(sim.duration_s / sim.timestep_s))
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=n_steps, desc=f"{model} {law.name}", unit="step", file=sys.stderr,
+                   leave=False, mininterval=0.5)
+    try:
+        raw = backend.run(cfg, law, profile, progress=bar.update if bar else None, **extra)
+    finally:
+        if bar is not None:
+            bar.close()
+    return _result(cfg, law, model, profile, raw)
+
+
+def _result(cfg, law, model, profile, raw: Trajectory) -> Result:
+    volt = np.asarray(raw.voltage_v, float).reshape(len(raw.t_s), -1)
+    metrics = compute(raw.t_s, raw.tip_deflection_m, volt, profile.end_s,
+                      cfg.sim.settle_band_m, law.v_max)
+    stable, message = bool(raw.stable), raw.message
+    if stable and volt.size:
+        end = raw.t_s >= (1.0 - END_WINDOW_FRACTION) * raw.t_s[-1]
+        if np.any(np.abs(volt[end]) >= law.v_max * (1 - 1e-9)):
+            stable = False
+            message = (f"a PZT voltage is still saturated at +-{law.v_max:g} V over the last "
+                       f"{END_WINDOW_FRACTION:.0%} of the run: the loop is unstable, held by the "
+                       f"amplifier limit")
+    return Result(
+        controller=law.name, model=model, timestep_s=cfg.sim.timestep_s,
+        duration_s=cfg.sim.duration_s, t_s=raw.t_s, hub_angle_rad=raw.hub_angle_rad,
+        hub_rate_rad_s=raw.hub_rate_rad_s, hub_ref_rad=raw.hub_ref_rad,
+        hub_torque_nm=raw.hub_torque_nm, tip_deflection_m=raw.tip_deflection_m,
+        voltage_v=volt, force_n=block_force_per_volt(cfg) * volt,
+        a_signal_rad_s=np.asarray(raw.a_signal_rad_s).reshape(volt.shape),
+        l_signal_m_s=np.asarray(raw.l_signal_m_s).reshape(volt.shape),
+        kinetic_j=raw.kinetic_j, strain_j=raw.strain_j, hub_spring_j=raw.hub_spring_j,
+        hub_power_w=raw.hub_power_w, pzt_power_w=raw.pzt_power_w,
+        hub_spring_rate_w=raw.hub_spring_rate_w, frame_t_s=raw.frame_t_s,
+        frame_nodes_hub_m=raw.frame_nodes_hub_m, patch_spans_m=list(raw.patch_spans_m),
+        metrics=metrics, stable=stable, message=message, info=dict(raw.info),
+        scenario="experiment" if raw.sensed else "ideal", sensed=raw.sensed,
+    )

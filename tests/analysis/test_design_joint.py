@@ -1,0 +1,108 @@
+"""Joint multi-patch design, its slew-voltage estimate, and the thesis's 7-element study."""
+
+import numpy as np
+import pytest
+from scipy.signal import lsim
+
+from flexsim import config
+from flexsim.fe import eigen
+from flexsim import fe
+from flexsim.run import maneuver
+from flexsim.config import Patch
+from flexsim.analysis.design import joint, maps, thesis
+
+CFG = config.defaults()
+TABLE_4_2 = ([0.21, 0.47, 0.73], [7500.0, 6000.0, 3000.0], [7500.0, 6000.0, 3000.0])
+
+
+def test_slew_voltage_matches_an_independent_integration():
+    # The per-eigenmode exact-exponential filter against scipy's lsim (matrix exponential with
+    # linear interpolation of the input) on the same reduced closed loop and hub acceleration.
+    # The two differ by the input hold (ZOH vs linear) over 2 ms steps of a 12 s profile: O(h/T)
+    # ~ 2e-4 of the response; 1e-2 relative on the peak.
+    c = CFG.with_patches([Patch(start_m=s, k_L=kl, k_A=ka) for s, kl, ka in zip(*TABLE_4_2)])
+    mp = maps.modal_patches(fe.assemble(c), 12)
+    k_L, k_A = np.array(TABLE_4_2[1]), np.array(TABLE_4_2[2])
+    peak = joint.slew_peak_voltage(c, mp, k_L, k_A)
+    A = maps.state_matrices(mp, k_L[None], k_A[None])[0]
+    m = mp.m
+    f = np.zeros((A.shape[0], 1))
+    f[m:2 * m, 0] = -mp.hub
+    C = np.zeros((3, A.shape[0]))
+    C[:, 2 * m:] = -np.eye(3)                     # V = -s
+    t = np.arange(0.0, CFG.sim.duration_s + 1e-3, 1e-3)
+    # Drop the fast residual roots from lsim's exponential: they are quasi-static at this rate,
+    # as slew_peak_voltage treats them; lsim integrates them exactly, which is the same here.
+    _, y, _ = lsim((A, f, C, np.zeros((3, 1))), maneuver.build(c).accel(t), t)
+    ref = np.abs(y).max(axis=0)
+    np.testing.assert_allclose(peak, ref, rtol=1e-2)
+    assert np.all(peak > 0) and np.all(peak < CFG.pzt.max_voltage_v)
+
+
+def test_layout_violation_in_metres():
+    assert joint._layout_violation(CFG, np.array([0.1, 0.3, 0.5])) == 0.0
+    # 0.10 and 0.13: overlap by 0.05 - 0.03 = 0.02 m; 0.97 leaves the beam by 0.02 m.
+    assert joint._layout_violation(CFG, np.array([0.10, 0.13, 0.97])) == pytest.approx(0.04)
+
+
+def test_table_4_2_judged_and_the_optimiser_does_not_make_it_worse():
+    d0 = joint.evaluate(CFG, *TABLE_4_2, chatter_tol=0.05)
+    assert d0.stable and d0.within_voltage
+    best, n = joint.optimise(CFG, [TABLE_4_2], chatter_tol=0.05, max_evals=40)
+    assert n >= 40
+    assert joint._penalised(best) <= joint._penalised(d0)
+    # The returned design is re-judged from scratch: the same numbers up to the round-off of the
+    # generalised eigh (its BLAS threading differs inside the optimiser; ~2e-7 seen, see
+    # test_design_maps); 1e-6.
+    again = joint.evaluate(CFG, best.starts_m, best.k_L, best.k_A, chatter_tol=0.05)
+    np.testing.assert_allclose(again.a, best.a, rtol=1e-6)
+    assert best.full_max_real is not None and best.full_roundoff is not None
+
+
+def test_band_instability_counts_as_unstable():
+    # L-type alone on a patch near the tip destabilises modes above the judged ten (stated by
+    # the eigenvalues of the reduced model in its band): such a design is not "stable".
+    d = joint.evaluate(CFG, [0.89], [7549.0], [0.0], n_modes=3)
+    lam_ok = np.all(d.a < 0)
+    assert lam_ok and d.band_max_real > 0 and not d.stable
+    assert np.all(np.isinf(d.peak_voltage_v))
+
+
+def test_seven_element_study_is_exact_on_its_14_dof_model():
+    tc = thesis.thesis_config(CFG)
+    model = fe.assemble(tc.with_patches([Patch(start_m=thesis.element_start(tc, 4))]))
+    assert model.mesh.n_elements == 7 and model.n_dof == 14
+    np.testing.assert_allclose(model.mesh.nodes_m, np.arange(8) / 7, atol=1e-15)
+    rows = {(r["element"], r["controller"]): r for r in thesis.table_4_3(CFG)}
+    assert len(rows) == 9
+    r = rows[(4, "composite")]
+    full = eigen.damped_modes(model.M, model.feedback_damping([6000.0], [6000.0]), model.K, 3)
+    ours = r["seven_element"]
+    # Every mode retained (no reduction): the same eigenvalues up to the round-off of two
+    # different solvers on a 28-state problem; 1e-8 relative.
+    for k in range(3):
+        assert ours[f"a{k + 1}"] == pytest.approx(full.a[k], rel=1e-6, abs=1e-10)
+        assert ours[f"b{k + 1}"] == pytest.approx(full.b[k], rel=1e-8)
+    for (element, ctl), r in rows.items():
+        if ctl == "A-type":
+            assert r["seven_element"]["a1"] <= maps.ROUNDOFF_RAD_S
+
+
+def test_full_check_finds_the_growing_mesh_mode_the_pencil_finds():
+    # A layout the search met: large k_L near the hub makes a mode near 13 000 rad/s grow. The
+    # full check (modal states, all modes) and the first-order pencil of eigen.state_matrices
+    # are two solvers of the same problem; the pencil's round-off is ~1e-4 1/s (|lambda|max ~
+    # 1e9), so they must agree to 1e-4 on a growth of 3e-3.
+    import scipy.linalg
+
+    s, kl, ka = [0.020, 0.590, 0.926], [9679.0, 10000.0, 8375.0], [10000.0, 1653.0, 718.0]
+    d = joint.evaluate(CFG, s, kl, ka, full_check=True, voltage=False)
+    assert d.full_grows and 1e4 < d.full_max_real_freq < 2e4
+    model = fe.assemble(CFG.with_patches(d.patches()))
+    K1, K2 = eigen.state_matrices(model.M, model.feedback_damping(kl, ka), model.K)
+    lam = scipy.linalg.eigvals(K2, K1)
+    assert lam[np.isfinite(lam)].real.max() == pytest.approx(d.full_max_real, abs=1e-4)
+    assert not d.feasible
+    # Table 4.2 has no growing mode; with k_L = 0 the exact answer is <= 0 (2.44).
+    d0 = joint.evaluate(CFG, *TABLE_4_2, full_check=True, voltage=False)
+    assert d0.full_grows is False and d0.full_roundoff < joint.FULL_NOISE_1_S

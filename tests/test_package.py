@@ -1,0 +1,68 @@
+"""The installed package stands alone: the wheel holds the defaults and the presets, and a
+non-editable install finds them without the repository (issue 10: ``--controller L`` once
+looked for ``configs/`` beside the source tree)."""
+
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+
+from flexsim import config
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def wheel(tmp_path_factory):
+    out = tmp_path_factory.mktemp("wheel")
+    r = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation",
+                        "-q", "-w", str(out), str(ROOT)], capture_output=True, text=True,
+                       timeout=300)
+    assert r.returncode == 0, r.stderr
+    (path,) = out.glob("flexsim-*.whl")
+    return path
+
+
+def test_wheel_holds_the_defaults_and_every_preset(wheel):
+    names = set(zipfile.ZipFile(wheel).namelist())
+    assert "flexsim/config/defaults.toml" in names
+    presets = {n for n in names if n.startswith("flexsim/config/presets/")}
+    assert presets == {f"flexsim/config/presets/{p}.toml" for p in config.presets()}
+    assert {"ltype_tip", "three_patch"} <= set(config.presets())
+
+
+def test_installed_wheel_runs_the_l_preset_outside_the_repository(wheel, tmp_path):
+    """The wheel unpacked alone on sys.path (no repository beside it) loads the L-type preset
+    by name, as `flexsim simulate --controller L` does."""
+    site = tmp_path / "site"
+    zipfile.ZipFile(wheel).extractall(site)
+    code = ("import flexsim.config as c; import pathlib; "
+            "assert 'site' in pathlib.Path(c.__file__).parts, c.__file__; "
+            "cfg = c.load('ltype_tip'); print(len(cfg.patches), cfg.patches[0].start_m)")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       cwd=tmp_path, env={"PYTHONPATH": str(site), "PATH": ""}, timeout=60)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split() == ["1", "0.95"]
+
+
+def test_config_accepts_a_preset_by_bare_name_and_lists_them_on_a_miss():
+    assert config.load("three_patch") == config.defaults()
+    with pytest.raises(config.ConfigError, match="presets: ltype_tip, three_patch"):
+        config.load("no_such_preset")
+
+
+def test_every_schema_field_has_its_one_default_in_defaults_toml():
+    """Defaults live in one place: defaults.toml sets every field of every section, and the
+    schema gives no field a default of its own except a patch's gains."""
+    import dataclasses
+    import tomllib
+
+    data = tomllib.loads(config.DEFAULTS.read_text())
+    for name, cls in config.SECTIONS.items():
+        fields = {f.name for f in dataclasses.fields(cls)}
+        assert set(data[name]) == fields, name
+        own = [f.name for f in dataclasses.fields(cls)
+               if f.default is not dataclasses.MISSING or f.default_factory is not dataclasses.MISSING]
+        assert own == [], f"[{name}] has schema defaults {own}: put them in defaults.toml"
