@@ -5,7 +5,7 @@
                                                        # docs/chain_scene.png (needs EGL)
     .venv/bin/python scripts/chain_table.py --check    # exit 1 if a written block is stale
 
-Deterministic blocks (checked by tests/test_chain_mjcf.py): ``chain-table`` (README.md and
+Deterministic blocks (checked by tests/test_readme.py): ``chain-table`` (README.md and
 docs/chain.md) and ``chain-damping`` (docs/chain.md). The integrator study (``chain-integrators``)
 includes wall-clock step times, so it is written but never checked.
 """

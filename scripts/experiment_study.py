@@ -5,14 +5,14 @@ that page comes from this script. Run: ``.venv/bin/python scripts/experiment_stu
 (about three minutes; ``--quick`` shortens the runs to check the script itself).
 
 1. Ideal vs realistic for each controller (MuJoCo chain, the experiment's 22 s, 30 degree slew):
-   ``simulate(cfg, c)`` on :func:`flexsim.sensing.loop.experiment_config` vs
+   ``simulate(cfg, c)`` on :func:`flexsim.run.scenarios.experiment_config` vs
    ``simulate(cfg, c, scenario="experiment")``.
 2. The +15 % gain case of Figs. 5.6 and 5.7 (A-type and composite, all gains x 1.15).
 3. Tip reconstruction error against truth, set against ShapeTape's stated 3 %: from the
    experiment runs' sensed series, split into the 7-zone discretisation (true zone curvatures
    rebuilt) and everything else.
 4. What the 30 Hz filter and the delay cost in damping, and which gains stay stable once the loop
-   is sampled: the linear analysis of :mod:`flexsim.sensing.discrete` (FE link, hub locked).
+   is sampled: the linear analysis of :mod:`flexsim.analysis.sampled_stability` (FE link, hub locked).
 5. The hub PD sampled at 100 Hz (why the experiment scenario keeps its velocity term continuous).
 """
 
@@ -406,7 +406,7 @@ def write_page(cfg, exp_cfg, res, recon, cont, cont_low, omega, chain_rows, scal
       "+-200 V amplifier with a first-order bandwidth and the hub motor's torque limit and "
       "encoder (`[actuation]`). Its slew is 30 deg in "
       f"{a.slew_time_s:g} s (`actuation.slew_time_s`), and the run lasts "
-      f"{exp_cfg.sim.duration_s:g} s. The code is in `flexsim/sensing/` and `flexsim/actuation.py`.")
+      f"{exp_cfg.sim.duration_s:g} s. The code is in `flexsim/experiment/` (sensing chain, amplifier, motor) and `flexsim/run/experiment_loop.py`.")
     w("")
     w("## Findings")
     w("")
@@ -430,7 +430,7 @@ def write_page(cfg, exp_cfg, res, recon, cont, cont_low, omega, chain_rows, scal
       "each spread over the beam stretch it stands for in proportion to its bending compliance.")
     w("- Not modelled: the DAQ's 16 values per frame as such (a zone gives one bend value; twist "
       "is zero, App. B), the sensor's 120 Hz frame clock apart from the loop's, the motor's "
-      "electrical lag and viscous drag in the loop (`flexsim.actuation.HubMotor` models them; the "
+      "electrical lag and viscous drag in the loop (`flexsim.experiment.actuation.HubMotor` models them; the "
       "scenario uses only its torque limit, see section 6), and any structural damping but the "
       "identified stiffness-proportional one (the real link's fixtures and friction are not "
       "modelled as such).")
@@ -480,9 +480,9 @@ def write_page(cfg, exp_cfg, res, recon, cont, cont_low, omega, chain_rows, scal
     w("")
     w("## 4. What sampling, the filter and the delay cost in damping")
     w("")
-    w(f"Linear analysis (`flexsim.sensing.discrete.closed_loop`): the FE link (hub locked, as in "
+    w(f"Linear analysis (`flexsim.analysis.sampled_stability.closed_loop`): the FE link (hub locked, as in "
       f"Chapter 3; {N_MODES} clamped modes, no structural damping), the composite law, the loop "
-      "of `flexsim.sensing.loop` linearised (no noise, no saturation), the plant discretised "
+      "of `flexsim.experiment.sensor_chain` linearised (no noise, no saturation), the plant discretised "
       "exactly over the sample period. Decay rate -Re(s) of modes 1-5 in 1/s (negative: the mode "
       "grows), and the spectral radius of the whole loop per sample (stable iff < 1).")
     w("")

@@ -26,7 +26,7 @@ ROOT = Path(__file__).resolve().parents[1]
 DOC = ROOT / "docs" / "design.md"
 FIG = ROOT / "docs" / "figures" / "design"
 # A layout met during a joint search (large k_L near the hub): feasible in the reduced model,
-# a growing mesh-scale mode in the full one; tests/test_design_joint.py checks it too.
+# a growing mesh-scale mode in the full one; tests/analysis/test_design_joint.py checks it too.
 GROWING = ([0.020, 0.590, 0.926], [9679.0, 10000.0, 8375.0], [10000.0, 1653.0, 718.0])
 TRUNCATION_POINTS = [(0.0, 7500.0, 7500.0), (0.1, 1e4, 0.0), (0.21, 7500.0, 7500.0),
                      (0.47, 0.0, 1e4), (0.73, 6000.0, 6000.0), (0.9, 2000.0, 500.0)]
@@ -180,7 +180,7 @@ def write(cfg, dm, strict, positions, best, any_rise, rise_max, tm, tstrict, th_
     w("## Finding 2: A-type feedback never destabilises; L-type does\n")
     w(f"Pure A-type points (k_L = 0) unstable at: {worst_pos if worst_pos else 'no position'} "
       "(the Lyapunov rate (2.44); tested for random positions and gains in "
-      "`tests/test_design_maps.py`). Share of the gain grid where all ten modes are stable: "
+      "`tests/analysis/test_design_maps.py`). Share of the gain grid where all ten modes are stable: "
       f"{100 * stab_frac.min():.1f} % (worst position) to {100 * stab_frac.max():.1f} %, "
       f"median {100 * np.median(stab_frac):.1f} %; the rest is lost to L-type instabilities. "
       "That share jumps between neighbouring centimetres (grey curve below) because the L-type "
@@ -328,7 +328,7 @@ def write(cfg, dm, strict, positions, best, any_rise, rise_max, tm, tstrict, th_
       "modal decay of the clamped, hub-locked link, while the slew response also depends on how "
       "much each mode is excited and on the hub PD's own damping, so a faster slowest mode need "
       "not mean a smaller residual vibration.")
-    w("Time domain: `flexsim.simulate` on the FE model, composite law, hub PD, "
+    w("Time domain: `flexsim.run.simulate` on the FE model, composite law, hub PD, "
       f"{tdom['joint']['duration_s']:g} s window; settling is the first time after which the tip "
       "stays in the 1 mm band.\n")
     w(f"![joint]({rel(jfig)})\n")

@@ -2,7 +2,7 @@
 
     .venv/bin/python scripts/make_mjcf.py
 
-tests/test_chain_mjcf.py fails until this is rerun after any change to the builder or the defaults.
+tests/test_model_folder.py fails until this is rerun after any change to the builder or the defaults.
 """
 
 from pathlib import Path

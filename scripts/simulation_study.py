@@ -282,12 +282,12 @@ def section_convergence(out, coarse):
     out.append(
         "How the ideal feedback stays numerically sound: on the FE model the whole linear "
         "feedback (hub PD, k_A and k_L parts) is inside the exact exponential step "
-        "(`flexsim/fe_sim.py`). On MuJoCo the A-type part is an actuator velocity term "
+        "(`flexsim/run/fe_run.py`). On MuJoCo the A-type part is an actuator velocity term "
         "(`actuator_biasprm[:, 2] = -k_A / c`) that `implicitfast` integrates implicitly (MuJoCo "
         "drops that derivative while the force is clamped, so saturation is exact); the L-type "
         "part is non-collocated, so it cannot be an actuator velocity term: it is applied by "
         "backward Euler on top of each step, V_L = -k_L l(v_{n+1}), using the step's exact "
-        "affine dependence on the PZT controls (`flexsim/mj_sim.py`). The first version of the "
+        "affine dependence on the PZT controls (`flexsim/run/mujoco_run.py`). The first version of the "
         "loop fed the L part explicitly through `ctrl`; its composite run on the chain "
         "chattered to the +-200 V limit at h = 5e-4 s (the default step then).\n")
 
@@ -302,7 +302,7 @@ def section_speed(out):
     out.append("```\n" + buf.getvalue().rstrip() + "\n```\n")
     out.append(
         "The issue's target is >= 100x real time for MuJoCo. What made it: (1) the run loop is "
-        "compiled (`flexsim/_jit.py`, Numba, calling MuJoCo's C `mj_step` directly): in Python "
+        "compiled (`flexsim/run/_kernels.py`, Numba, calling MuJoCo's C `mj_step` directly): in Python "
         "the hub reference, the state copies and the backward-Euler L part cost more than "
         "`mj_step` itself (`FLEXSIM_JIT=0 scripts/bench.py` runs the Python loop, for the "
         "ratio); (2) energies, shapes and signals are computed from the logged states after "

@@ -15,7 +15,7 @@ class ChainSignals:
     ``mujoco.mj_forward`` the current one; after ``mujoco.mj_step`` the state at the start of
     that step (the state its controls acted on). The L signal comes from the ``framelinvel``
     sensors with the hub as reference frame: in MuJoCo 4.0.1 they report the rate of change of
-    the hub-frame position (checked against finite differences in tests/test_chain.py).
+    the hub-frame position (checked against finite differences in tests/chain/test_chain.py).
     """
 
     def __init__(self, model: mujoco.MjModel):

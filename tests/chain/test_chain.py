@@ -1,5 +1,5 @@
 """The MuJoCo chain against independent answers: geometry, sections, stiffness, frequencies, PZT
-statics and signals (hub locked unless stated). Simulations in time: tests/test_chain_sim.py."""
+statics and signals (hub locked unless stated). Simulations in time: tests/chain/test_chain_sim.py."""
 
 import math
 
@@ -345,3 +345,18 @@ def test_linear_l_lever_arms_match_the_sensors_near_the_straight_link():
     mujoco.mj_forward(model, data)
     lin = chain.lever_arms(info.params.nodes_m, DEFAULT.patch_intervals()) @ data.qvel[sig.hinge_qvel]
     np.testing.assert_allclose(sig.l_signal(data), lin, rtol=1e-6)
+
+
+def test_a_gain_change_does_not_retune_or_rebuild_the_chain():
+    """The tuning and the compiled model are cached on what they depend on (the Link, the
+    bodies, the step, the hub): a new gain or maneuver gets the same objects back, a moved
+    patch new ones."""
+    from flexsim.run import mujoco_run
+
+    base = config.defaults()
+    gains = config.load(None, ["patches.0.k_A=5000", "patches.2.k_L=10", "maneuver.angle_deg=60"])
+    moved = config.load(None, ["patches.0.start_m=0.22"])
+    assert chain.chain_params(gains) is chain.chain_params(base)
+    assert mujoco_run._compiled(gains) is mujoco_run._compiled(base)
+    assert chain.chain_params(moved) is not chain.chain_params(base)
+    assert chain.model_key(moved) != chain.model_key(base)

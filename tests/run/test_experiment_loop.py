@@ -204,7 +204,7 @@ def test_linear_analysis_describes_the_loop_the_classes_run():
     """Two implementations of the same sampled loop: :class:`SensorChain` stepped sample by
     sample (ShapeTape read and rebuild, delay, differentiator, filter) closing the loop around the
     FE modal link held over each period, and the eigenvalues of
-    :func:`flexsim.sensing.discrete.closed_loop`. With the default chain and the thesis's
+    :func:`flexsim.analysis.sampled_stability.closed_loop`. With the default chain and the thesis's
     composite gains the time-stepped norm grows at the spectral radius: over samples 100-200
     (after the other eigenvalues' share has died out) the mean growth per sample matches it to
     1e-2 (the dominant pair's oscillation over 100 samples). The amplitude stays below 1e-6 m,
