@@ -42,41 +42,21 @@ class Trajectory:
     sensed: dict = field(default_factory=dict)  # the experiment's sampled series, if any
 
 
-@dataclass(frozen=True)
-class Result:
-    """One slew's result (see :mod:`flexsim.run.simulate` for every field); frozen: label a
-    copy with ``dataclasses.replace(res, case="...")``."""
+@dataclass(frozen=True, kw_only=True)
+class Result(Trajectory):
+    """One slew's result: its :class:`Trajectory` (``voltage_v``, ``a_signal_rad_s`` and
+    ``l_signal_m_s`` as (T, p) arrays) plus what the run was and what it scored (see
+    :mod:`flexsim.run.simulate` for every field). Frozen: label a copy with
+    ``dataclasses.replace(res, case="...")``."""
 
     controller: str
     model: str
     timestep_s: float
     duration_s: float
-    t_s: np.ndarray
-    hub_angle_rad: np.ndarray
-    hub_rate_rad_s: np.ndarray
-    hub_ref_rad: np.ndarray
-    hub_torque_nm: np.ndarray
-    tip_deflection_m: np.ndarray
-    voltage_v: np.ndarray
-    force_n: np.ndarray
-    a_signal_rad_s: np.ndarray
-    l_signal_m_s: np.ndarray
-    kinetic_j: np.ndarray
-    strain_j: np.ndarray
-    hub_spring_j: np.ndarray
-    hub_power_w: np.ndarray
-    pzt_power_w: np.ndarray
-    hub_spring_rate_w: np.ndarray
-    frame_t_s: np.ndarray
-    frame_nodes_hub_m: np.ndarray
-    patch_spans_m: list
+    force_n: np.ndarray      # (T, p) Eq. (4.1)
     metrics: Metrics
-    stable: bool
-    message: str = ""
-    info: dict = field(default_factory=dict)
     case: str = ""  # a label for comparisons (default: the controller name)
-    scenario: str = "ideal"  # "experiment": the sampled sensing chain of issue 6 drove the PZTs
-    sensed: dict = field(default_factory=dict)  # experiment: ExperimentLoop.series(), per sample
+    scenario: str = "ideal"  # "experiment": the sampled sensing chain drove the PZTs
 
     @property
     def label(self) -> str:
