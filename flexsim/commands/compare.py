@@ -20,6 +20,7 @@ import numpy as np
 from ..cli import L_TYPE_CONFIG, UsageError, config_from_args
 from ..config import load
 from ..simulate import simulate
+from .simulate import add_rrd_arguments
 
 HELP = "run hub/L/A/composite on both models: table, PNG figures (Fig. 4.21 style), one .rrd"
 
@@ -33,6 +34,7 @@ def add_arguments(p) -> None:
     p.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1),
                    help="runs in parallel processes (default: up to 2)")
     p.add_argument("--json", action="store_true", help="print the table as one JSON object")
+    add_rrd_arguments(p)
 
 
 def cases(args):
@@ -64,6 +66,8 @@ def run(args) -> int:
     out.mkdir(parents=True, exist_ok=True)
     if args.jobs < 1:
         raise UsageError(f"--jobs {args.jobs}: must be >= 1")
+    if not args.log_rate_hz > 0:
+        raise UsageError(f"--log-rate-hz {args.log_rate_hz:g}: must be > 0")
     jobs = [(case, controller, c, model) for case, controller, c in todo for model in models]
     results = run_all(jobs, args.jobs)
     table = summarise(results)
@@ -71,7 +75,8 @@ def run(args) -> int:
     from ..rrd import write_rrd
 
     rrd_path = out / "compare.rrd"
-    write_rrd(rrd_path, results, cfg, recording_id="flexsim-compare")
+    write_rrd(rrd_path, results, cfg, recording_id=args.recording_id,
+              log_rate_hz=args.log_rate_hz, log_all=args.log_all)
     if args.json:
         print(json.dumps({"runs": table, "figures": [str(f) for f in figures],
                           "rrd": str(rrd_path), **agreement(results)}))
@@ -82,7 +87,7 @@ def run(args) -> int:
             print(f"MuJoCo vs FE, hub-only slew: RMS difference {100 * ag['hub_rms_diff_rel']:.2f} %"
                   f" of the hub-only peak")
         print(f"figures: {', '.join(str(f) for f in figures)}")
-        print(f"recording: {rrd_path} (play it with: rerun {rrd_path})")
+        print(f"recording: {rrd_path} (play it with: rerun --bind 127.0.0.1 {rrd_path})")
     return 0
 
 

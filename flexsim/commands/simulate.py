@@ -24,14 +24,32 @@ def add_arguments(p) -> None:
                         "under the sampled ShapeTape chain, amplifier and motor limits "
                         "(section 5.2, [sensing] and [actuation]; MuJoCo only)")
     p.add_argument("--rrd", metavar="PATH", help="write a Rerun recording of the run")
+    add_rrd_arguments(p)
     p.add_argument("--csv", metavar="PATH", help="write the time series as CSV (header row)")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+
+
+def add_rrd_arguments(p) -> None:
+    """The recording flags shared with ``flexsim compare``."""
+    from ..rrd import LOG_RATE_HZ
+
+    p.add_argument("--log-rate-hz", type=float, default=LOG_RATE_HZ, metavar="HZ",
+                   help=f"rate of the recorded time series (default {LOG_RATE_HZ:g} Hz; "
+                        f"3D frames at most 25 Hz)")
+    p.add_argument("--log-all", action="store_true",
+                   help="also record the quantities no default view shows (forces, A/L "
+                        "signals, energy terms)")
+    p.add_argument("--recording-id", metavar="ID",
+                   help="Rerun recording id (default: a fresh one, so files opened together "
+                        "stay apart; give two files the same id to merge them on purpose)")
 
 
 def run(args) -> int:
     # Ideal scenario: L alone is Table 4.2's tip-patch case. The experiment drove the three
     # patches with the L-type law (section 5.3), so that scenario keeps the configuration given.
     cfg = config_from_args(args, args.controller if args.scenario == "ideal" else None)
+    if not args.log_rate_hz > 0:
+        raise UsageError(f"--log-rate-hz {args.log_rate_hz:g}: must be > 0")
     if args.scenario == "experiment" and args.model != "mujoco":
         raise UsageError(f"--scenario experiment needs --model mujoco, not {args.model!r}")
     res = simulate(cfg, args.controller, args.model, scenario=args.scenario,
@@ -41,7 +59,8 @@ def run(args) -> int:
     if args.rrd:
         from ..rrd import write_rrd
 
-        write_rrd(args.rrd, [res], cfg)
+        write_rrd(args.rrd, [res], cfg, recording_id=args.recording_id,
+                  log_rate_hz=args.log_rate_hz, log_all=args.log_all)
     if args.json:
         print(json.dumps(res.to_json()))
     else:
@@ -49,7 +68,7 @@ def run(args) -> int:
         if args.csv:
             print(f"series: {args.csv}")
         if args.rrd:
-            print(f"recording: {args.rrd} (play it with: rerun {args.rrd})")
+            print(f"recording: {args.rrd} (play it with: rerun --bind 127.0.0.1 {args.rrd})")
     if not res.stable:
         print(f"flexsim simulate: {res.message}", file=sys.stderr)
         return 1
