@@ -131,7 +131,7 @@ def run_v_max(res) -> float:
 def magnification(results) -> float:
     """The hub-frame factor M, a round number (1, 1.5, 2, 3, 4, 5, 6, 8 times a power of ten,
     the nearest in ratio), so that the largest transverse deflection of any frame of any run
-    reads as about :data:`TARGET_BEND` of the length (within a factor 1.2)."""
+    reads as about :data:`TARGET_BEND` of the length (within a factor sqrt(1.5) = 1.22)."""
     peak, length = 0.0, 1.0
     for r in results:
         nodes = np.asarray(r.frame_nodes_hub_m, float)
