@@ -462,7 +462,8 @@ def _time_axis(t0: float, t1: float, width: str):
 
 
 def blueprint(results, *, log_all: bool = False, active_tab: int | str | None = None):
-    """The default layout at 1920x1080 (module docstring), built from the runs it shows: every
+    """The default layout at 1920x1080 (module docstring), built from the runs it shows
+    (``active_tab``: the tab shown first, by index or name; default the first): every
     plot's axes are set from the data (its y range, and a time range with room for the legend
     past the data's end); a post-slew zoom shows t >= the slew's end only."""
     import rerun.blueprint as rrb
@@ -493,7 +494,9 @@ def blueprint(results, *, log_all: bool = False, active_tab: int | str | None = 
                   if len(r.frame_t_s)), default=1.0)
     rows_h = ROW_PITCH * length * max(len(cases) - 1, 0)
     # straight down onto the bending plane; the height frames every row and the trail
-    height = 0.95 * max(rows_h + 0.4 * length, (1.0 + TRAIL_LENGTH + 0.2) * length / 1.5)
+    # (the view shows about 1.2 times the camera height across; labels overhang the hub by
+    # about half a length)
+    height = 0.95 * max(rows_h + 0.4 * length, (1.5 + TRAIL_LENGTH + 0.3) * length / 1.2)
     centre = [0.5 * (1.0 + TRAIL_LENGTH) * length - 0.05 * length, -rows_h / 2 + 0.02 * length]
     hub_view = rrb.Spatial3DView(
         origin="hub_frame", name=f"hub frame, deflection x{m:g} (MuJoCo: line, solid patches;"
@@ -554,6 +557,8 @@ def blueprint(results, *, log_all: bool = False, active_tab: int | str | None = 
         tabs.append(rrb.Grid(*[rrb.TimeSeriesView(origin=f"series/{c}", name=c,
                                                   plot_legend=legend) for c in others],
                              grid_columns=3, name="other series"))
+    if isinstance(active_tab, str):  # rerun matches names of views only, not of containers
+        active_tab = [t.name for t in tabs].index(active_tab)
     return rrb.Blueprint(rrb.Tabs(*tabs, active_tab=active_tab), collapse_panels=True)
 
 

@@ -1,0 +1,138 @@
+"""Screenshots of the default Rerun layout for docs/playback.md, in the native viewer at 1920x1080.
+
+    .venv/bin/python scripts/playback_screenshots.py [--out docs/figures/playback] [--display :99]
+
+Needs Xvfb (Debian: ``apt-get install -y xvfb``) and a Vulkan or GL driver Rerun can use
+(Mesa's software ones do: ``apt-get install -y mesa-vulkan-drivers``); CI does not run it.
+It writes ``out/playback/compare.rrd`` exactly as ``make run`` (``flexsim compare``, defaults)
+and ``out/playback/single.rrd`` as ``flexsim simulate --rrd`` (composite, MuJoCo, defaults),
+then, for each tab shown, opens the file in ``rerun --bind 127.0.0.1`` with a copy of its
+default blueprint that selects the tab, puts the time cursor where the composite run is both
+bent and driving its patches (:func:`cursor_time`) and saves the window.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+from flexsim import config, rrd  # noqa: E402
+from flexsim.cli import build_parser  # noqa: E402
+from flexsim.commands import compare  # noqa: E402
+from flexsim.simulate import simulate  # noqa: E402
+
+PORT = 9878
+TABS = {"compare": ["summary", "3D", "tip & Lyapunov", "PZT voltages", "hub"],
+        "single": ["summary", "3D", "PZT voltages"]}
+
+
+def cursor_time(results) -> float:
+    """The instant, during the slew, where the composite MuJoCo run (or the first run with PZT
+    feedback) has both a large tip deflection and a large voltage: the largest product of the
+    two, each relative to its own peak (the link bent, the patches in colour)."""
+    r = next((x for x in results if x.label == "composite" and x.model == "mujoco"),
+             next((x for x in results if x.controller != "hub"), results[0]))
+    during = np.asarray(r.t_s) <= max(r.metrics.slew_end_s, 1.0)
+    tip = np.abs(r.tip_deflection_m) / max(np.abs(r.tip_deflection_m).max(), 1e-12)
+    v = np.abs(r.voltage_v).max(axis=1) / max(rrd.run_v_max(r), 1e-12) if r.n_patches else 1.0
+    return float(np.asarray(r.t_s)[during][np.argmax((tip * v)[during])])
+
+
+def shoot(rrd_path: Path, results, tabs, out_dir: Path, stem: str, display: str) -> list[Path]:
+    from rerun.experimental import ViewerClient
+
+    t = cursor_time(results)
+    shots = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for tab in tabs:
+            rbl = Path(tmp) / "tab.rbl"
+            rrd.blueprint(results, active_tab=tab).save(rrd.APP_ID, str(rbl))
+            cmd = [str(Path(sys.executable).with_name("rerun")), "--bind", "127.0.0.1",
+                   "--port", str(PORT), "--window-size", "1920x1080", "--hide-welcome-screen",
+                   str(rrd_path), str(rbl)]
+            viewer = subprocess.Popen(cmd, env=dict(os.environ, DISPLAY=display),
+                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            try:
+                client = _connect(ViewerClient, f"rerun+http://127.0.0.1:{PORT}/proxy")
+                time.sleep(2.0)  # the file and the blueprint load
+                client.set_time("t", duration=t, play_state="paused")
+                time.sleep(3.0)  # software rendering of the new frame
+                path = out_dir / f"{stem}_{tab.replace(' & ', '_').replace(' ', '_').lower()}.png"
+                client.save_screenshot(str(path.resolve()))
+                shots.append(path)
+                print(f"{path}: tab {tab!r}, t = {t:.2f} s")
+            finally:
+                viewer.terminate()
+                viewer.wait(10)
+    return shots
+
+
+def _connect(cls, url: str, timeout_s: float = 60.0):
+    t0 = time.monotonic()
+    while True:
+        try:
+            client = cls.connect(url)
+            client.get_state()
+            return client
+        except Exception:  # the viewer is still starting
+            if time.monotonic() - t0 > timeout_s:
+                raise
+            time.sleep(0.5)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default=str(ROOT / "docs" / "figures" / "playback"))
+    ap.add_argument("--work", default=str(ROOT / "out" / "playback"))
+    ap.add_argument("--display", default=None,
+                    help="X display to use (default: start Xvfb on :97 for the run)")
+    args = ap.parse_args()
+    out, work = Path(args.out), Path(args.work)
+    out.mkdir(parents=True, exist_ok=True)
+    work.mkdir(parents=True, exist_ok=True)
+
+    # `make run`: flexsim compare on the defaults, through its own functions
+    cargs = build_parser().parse_args(["compare", "--out", str(work)])
+    cfg, todo = compare.cases(cargs)
+    jobs = [(case, ctl, c, model) for case, ctl, c in todo for model in ("mujoco", "fe")]
+    results = compare.run_all(jobs, cargs.jobs)
+    rrd.write_rrd(work / "compare.rrd", results, cfg)
+    # `flexsim simulate --rrd single.rrd`: composite on the MuJoCo chain, defaults
+    single_cfg = config.load(None)
+    single = [simulate(single_cfg, "composite", "mujoco")]
+    rrd.write_rrd(work / "single.rrd", single, single_cfg)
+
+    xvfb, display = None, args.display
+    if display is None:
+        if not shutil.which("Xvfb"):
+            print("playback_screenshots: Xvfb is missing (apt-get install -y xvfb), or pass "
+                  "--display", file=sys.stderr)
+            return 2
+        display = ":97"
+        xvfb = subprocess.Popen(["Xvfb", display, "-screen", "0", "1920x1080x24", "-nolisten",
+                                 "tcp"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        time.sleep(1.5)
+    try:
+        shoot(work / "compare.rrd", results, TABS["compare"], out, "compare", display)
+        shoot(work / "single.rrd", single, TABS["single"], out, "single", display)
+    finally:
+        if xvfb is not None:
+            xvfb.terminate()
+            xvfb.wait(10)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
