@@ -9,7 +9,6 @@ import numpy as np
 
 from flexsim import chain
 from flexsim import config
-from flexsim.cli.commands import export_mjcf
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -190,14 +190,13 @@ def test_experiment_rrd_holds_sensed_beside_true(tmp_path):
     path = tmp_path / "exp.rrd"
     write_rrd(path, [res], cfg)
     blob = path.read_bytes()
-    for entity in ("series/tip_deflection_m/mujoco_composite_sensed",
-                   "series/tip_deflection_m/mujoco_composite",
-                   "series/hub_angle_rad/mujoco_composite_encoder",
-                   "series/a_signal_pzt1_rad_s/mujoco_composite_sensed",
-                   "series/l_signal_pzt3_m_s/mujoco_composite_sensed",
-                   "series/curvature_zone7_per_m/mujoco_composite_true",
-                   "series/curvature_zone7_per_m/mujoco_composite_sensed"):
+    key = "composite/mujoco"   # flexsim.output.rerun.series_key: {case}/{model}
+    for entity in (f"series/tip_deflection_mm/{key}_sensed", f"series/tip_deflection_mm/{key}",
+                   f"series/hub_angle_deg/{key}_encoder",
+                   f"series/curvature_zone7_per_m/{key}_true",
+                   f"series/curvature_zone7_per_m/{key}_sensed"):
         assert entity.encode() in blob, entity
+    assert b"series/a_signal_rad_s/" in blob and f"{key}_sensed".encode() in blob
 
 
 def test_linear_analysis_describes_the_loop_the_classes_run():
