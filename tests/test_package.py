@@ -28,9 +28,10 @@ def wheel(tmp_path_factory):
 def test_wheel_holds_the_defaults_and_every_preset(wheel):
     names = set(zipfile.ZipFile(wheel).namelist())
     assert "flexsim/config/defaults.toml" in names
-    presets = {n for n in names if n.startswith("flexsim/config/presets/")}
+    presets = {n for n in names if n.startswith("flexsim/config/presets/") and n.endswith(".toml")}
     assert presets == {f"flexsim/config/presets/{p}.toml" for p in config.presets()}
-    assert {"ltype_tip", "three_patch"} <= set(config.presets())
+    assert {"ltype_tip", "three_patch", "kane_spinup"} <= set(config.presets())
+    assert "flexsim/config/presets/kane_spinup.csv" in names  # the preset's hub-angle table
 
 
 def test_installed_wheel_runs_the_l_preset_outside_the_repository(wheel, tmp_path):
@@ -47,9 +48,35 @@ def test_installed_wheel_runs_the_l_preset_outside_the_repository(wheel, tmp_pat
     assert r.stdout.split() == ["1", "0.95"]
 
 
+def test_installed_wheel_reads_a_presets_table_beside_it(wheel, tmp_path):
+    """A preset's relative ``maneuver.file`` is read from the preset's own folder (package data),
+    so the Kane spin-up's table loads from the unpacked wheel, whatever the working directory."""
+    site = tmp_path / "site"
+    zipfile.ZipFile(wheel).extractall(site)
+    code = ("import flexsim.config as c; from flexsim.run import maneuver; "
+            "cfg = c.load('kane_spinup'); p = maneuver.build(cfg); "
+            "assert 'site' in cfg.maneuver.file, cfg.maneuver.file; print(float(p.rate(20.0)))")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       cwd=tmp_path, env={"PYTHONPATH": str(site), "PATH": ""}, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert abs(float(r.stdout) - 6.0) < 1e-6
+
+
+def test_a_relative_table_in_a_user_file_is_read_beside_that_file(tmp_path, monkeypatch):
+    (tmp_path / "cfg").mkdir()
+    (tmp_path / "cfg" / "t.csv").write_text("t_s,theta_rad\n0,0\n1,0.5\n")
+    (tmp_path / "cfg" / "run.toml").write_text('[maneuver]\nprofile = "table"\nfile = "t.csv"\n')
+    monkeypatch.chdir(tmp_path)
+    cfg = config.load("cfg/run.toml")
+    assert Path(cfg.maneuver.file).is_absolute()
+    assert Path(cfg.maneuver.file).samefile(tmp_path / "cfg" / "t.csv")
+    cfg = config.load("cfg/run.toml", ["maneuver.file='cfg/t.csv'"])  # --set: working directory
+    assert cfg.maneuver.file == "cfg/t.csv"
+
+
 def test_config_accepts_a_preset_by_bare_name_and_lists_them_on_a_miss():
     assert config.load("three_patch") == config.defaults()
-    with pytest.raises(config.ConfigError, match="presets: ltype_tip, three_patch"):
+    with pytest.raises(config.ConfigError, match="presets: kane_spinup, ltype_tip, three_patch"):
         config.load("no_such_preset")
 
 

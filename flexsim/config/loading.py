@@ -9,6 +9,11 @@ A user file may set only some keys; the rest come from ``defaults.toml`` beside 
 Presets are package data (``flexsim/config/presets/*.toml``, found with
 :mod:`importlib.resources`, so they work from an installed wheel): ``load("ltype_tip")`` and
 ``--config ltype_tip`` take a preset by its bare name when no file of that name exists.
+
+A relative ``maneuver.file`` (the CSV of ``profile = "table"``) in a TOML file is read from that
+file's folder, so a preset can ship its table beside it (``presets/kane_spinup.csv``, package
+data) and a user file can name a CSV next to it; in ``--set`` it is relative to the working
+directory.
 """
 
 from __future__ import annotations
@@ -169,12 +174,26 @@ def read_toml(path) -> dict:
         raise ConfigError(f"--config {str(p)!r}: not valid TOML ({e})") from None
 
 
+def _anchor_files(table: dict, source) -> dict:
+    """``table`` with a relative ``maneuver.file`` made relative to the folder of the TOML file
+    ``source`` it came from, so a file (or a preset shipped in the package) can name a CSV
+    beside it whatever the working directory. ``--set`` values stay relative to the working
+    directory."""
+    name = table.get("maneuver", {}).get("file") if isinstance(table.get("maneuver"), dict) else None
+    if not isinstance(name, str) or not name or Path(name).is_absolute():
+        return table
+    folder = Path(str(source)).absolute().parent  # a preset: resources.files gives a real folder
+    return _merge(table, {"maneuver": {"file": str(folder / name)}})
+
+
 def load(path: str | Path | None = None, overrides: list[str] | tuple[str, ...] = ()) -> Config:
     """Defaults, then the file at ``path`` (if any; a preset's bare name, such as
-    ``"ltype_tip"``, when no such file exists), then each ``section.key=value`` override."""
+    ``"ltype_tip"``, when no such file exists), then each ``section.key=value`` override.
+    A relative ``maneuver.file`` in the file is relative to the file's own folder."""
     data = read_toml(DEFAULTS)
     if path is not None:
-        data = _merge(data, read_toml(_resolve(path)))
+        source = _resolve(path)
+        data = _merge(data, _anchor_files(read_toml(source), source))
     for assignment in overrides:
         data = apply_override(data, assignment)
     return from_dict(data)
