@@ -20,10 +20,27 @@ discretisation ``x+ = Phi x + Gamma_a f_n + Gamma_1 f_{n+1}`` for ``f`` linear o
 (first-order hold), from one matrix exponential, so the feedback is integrated exactly however
 stiff (no explicit-update chatter). ``f`` holds the reference ``k_p theta_d`` (exact at both
 ends), the saturated channels' voltage (held at +-V_max over the step: a saturated channel leaves
-the damping matrix; one exponential per saturation pattern, cached) and the small nonlinear terms
-``theta'^2 Ms d``, ``-2 theta' d^T Ms d' - d^T Ms d theta''`` (extrapolated linearly from the last
-two steps: second order). In ``prescribed`` mode the hub row is dropped and theta, theta',
-theta'' come from the profile.
+the damping matrix; one exponential per saturation pattern, cached) and the nonlinear terms.
+In ``prescribed`` mode the hub row is dropped and theta, theta', theta'' come from the profile.
+
+Rotating-frame term, implicit. ``theta'^2 Ms eta`` is stiffness-sized (Kane's 10 m link at
+6 rad/s: theta'^2 = 36 against omega_1^2 = 14), so it must not be fed forward explicitly onto the
+undamped exact step: extrapolated from the last two steps it made the one-step map grow by up to
+4e-3 per step at 80 modes (at its high modes) and the Kane spin-up diverged at t ~ 13 s. Its
+value at the step's end, ``s1 Ms eta_{n+1}`` with ``s1 = theta'^2(t_{n+1})``, is instead taken
+implicitly in the same first-order hold: ``x+ = y + Gamma_1[:, :m] s1 Ms eta+`` with ``y`` the
+step with everything else known, solved for eta+ (``(I - s1 Gamma_1[:m, :m] Ms) eta+ = y[:m]``,
+an m x m system; a Neumann series to round-off while ``s1 |Gamma_1 Ms|`` is small, as it is since
+Gamma_1 is O(h^2) on resolved modes and O(1/omega^2) on the rest; a dense solve otherwise). Why
+this and not a re-discretisation of ``K - theta'^2 Ms`` as theta' changes: it needs no new matrix
+exponential (one costs ~0.7 s at 80 modes, and a spin-up would need hundreds of them), it is exact
+in theta'(t) (nothing quantised), and the step stays symmetric (trapezoidal in the perturbation on
+top of an exact step): for constant theta' its eigenvalues lie on the unit circle to round-off
+(|lambda| - 1 < 1e-11 at Ws = 6..12 rad/s, 80 modes), so it neither pumps nor drains energy;
+at small theta' (the default slews) it changes the tip trace by < 1e-9 of its peak. In ``pd``
+mode theta'_{n+1} is not known at the step's start: s1 uses the rate extrapolated from the last
+two steps (a slow parameter, not a stiffness-sized feedback), and the hub row's small quadratic
+terms ``-2 theta' eta^T Ms eta' - eta^T Ms eta theta''`` stay extrapolated (second order).
 
 :func:`run` returns the :class:`flexsim.run.Trajectory` that :func:`flexsim.run.simulate` turns
 into a Result.
@@ -78,7 +95,12 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
         key = active.tobytes()
         if key not in cache:
             Cq = damping_matrix(md, cfg, law, active, prescribed)
-            cache[key] = discretise(Mq, Cq, Kq, h) + (Cq,)
+            phi, ga, g1 = discretise(Mq, Cq, Kq, h)
+            # The rotating-frame term at the step's end, s Ms eta+, enters x+ through
+            # g1[:, :m]; eta+ = y + s N eta+ with N = g1[:m, :m] Ms (see _implicit_end).
+            g1m = g1[:, :m]
+            N = g1m[:m] @ md.ms
+            cache[key] = (phi, ga, g1, Cq, g1m, N, float(np.linalg.norm(N, 2)))
         return cache[key]
 
     t_all = np.arange(n_steps + 1) * h
@@ -118,10 +140,11 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
             sat[:m] = md.c * md.b.T @ np.where(active, 0.0, volt)
         else:
             volt, active = demand, all_active
-        phi, ga, g1, Cq = step_matrices(active)
+        phi, ga, g1, Cq, g1m, N, n_norm = step_matrices(active)
         ms_eta = md.ms @ eta
         quad = eta @ ms_eta
-        # Nonlinear forcing at this step (extrapolated over the step below).
+        # Nonlinear forcing at this step: the rotating-frame term theta'^2 Ms eta (implicit at the
+        # step's end, below) and, in "pd" mode, the hub row's terms (extrapolated).
         nl = np.zeros(nq)
         nl[:m] = thd**2 * ms_eta
         if prescribed:
@@ -142,12 +165,24 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
             break
         if n == n_steps:
             break
-        # Exact step with first-order hold on the forcing.
-        nl_next = nl if n_prev is None else 2.0 * nl - n_prev
+        # Exact step with first-order hold on the forcing; the rotating-frame term's end value
+        # s1 Ms eta+ is implicit (solved for), the hub row's small terms are extrapolated.
+        if prescribed:
+            s1 = th_d1[n + 1] ** 2
+            nl_next = np.zeros(nq)
+        else:
+            thd_next = thd if n_prev is None else 2.0 * thd - n_prev[0]
+            s1 = thd_next**2
+            nl_next = np.zeros(nq)
+            nl_next[m] = nl[m] if n_prev is None else 2.0 * nl[m] - n_prev[1]
+            n_prev = (thd, nl[m])
         f0 = add_known(nl.copy() if sat is None else nl + sat, n)
         f1 = add_known(nl_next if sat is None else nl_next + sat, n + 1)
-        n_prev = nl
-        x = phi @ x + ga @ f0 + g1 @ f1
+        y = phi @ x + ga @ f0 + g1 @ f1
+        if s1 != 0.0:
+            eta_next = _implicit_end(y[:m], s1, N, n_norm)
+            y += g1m @ (s1 * (md.ms @ eta_next))
+        x = y
         if progress is not None and n % 1000 == 999:
             progress(1000)
 
@@ -185,6 +220,20 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
                      "omega_max_rad_s": float(md.omega[-1]),
                      "saturation_patterns": len(cache)})
     return Trajectory(**out)
+
+
+def _implicit_end(y_eta, s1, N, n_norm):
+    """Solve ``eta+ = y + s1 N eta+`` for eta+: a Neumann series while ``s1 |N|_2`` is small
+    (the usual case: ``N = Gamma_1 Ms`` is O(h^2) on the resolved modes and O(1/omega^2) on the
+    others), to round-off; a dense solve otherwise."""
+    r = s1 * n_norm
+    if r < 0.05:
+        eta, term = y_eta.copy(), y_eta
+        for _ in range(int(np.ceil(-16.0 / np.log10(max(r, 1e-300)))) if r > 0 else 0):
+            term = s1 * (N @ term)
+            eta += term
+        return eta
+    return np.linalg.solve(np.eye(len(y_eta)) - s1 * N, y_eta)
 
 
 def _node_deflections(md: Modal, eta: np.ndarray) -> np.ndarray:
