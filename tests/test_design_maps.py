@@ -6,7 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from flexsim import config, eigen, fe
-from flexsim.design import maps
+from flexsim.design import _newton, maps
 
 CFG = config.defaults()
 
@@ -54,10 +54,11 @@ def test_one_mode_with_residual_matches_the_cubic():
     # Both are LAPACK eigen-solves of 3x3 companions: agreement to 1e-12 relative.
     assert t.a[0, 0] == pytest.approx(pair.real, rel=1e-12)
     assert t.b[0, 0] == pytest.approx(pair.imag, rel=1e-12)
-    # The secular-function Newton path finds the same root.
+    # The map kernel's Newton on the secular function finds the same root (converged to a step
+    # of 1e-13 |lambda|; the cubic's companion solve has ~1e-15 relative round-off here).
     rr, ee = maps.secular_coefficients(mp, np.array([0.0]), np.array([k_A]))
-    lam, done = maps.newton_roots(mp, rr, ee, np.array([[1j * omega]]))
-    assert done.all() and abs(lam[0, 0] - pair) < 1e-12 * abs(pair)
+    lam, done = _newton._newton(1j * omega, 0, mp.omega**2, rr[0], ee[0])
+    assert done and abs(lam - pair) < 1e-12 * abs(pair)
 
 
 def test_zero_gains_give_natural_frequencies_and_no_decay():
@@ -124,20 +125,81 @@ def small_map():
                            progress=False, workers=2)
 
 
-def test_newton_continuation_equals_batched_eigvals(small_map):
-    # Positions 2.. of each worker's run are solved by Newton from the previous position's roots;
-    # here every position is re-solved by eigvals + overlap tracking alone. Both find roots of the
-    # same characteristic function; their difference is round-off amplified by the eigenvalue
-    # condition number, which in the non-normal L-type corner reaches ~1e9 (largest seen over the
-    # full default map: 3e-6 relative); 1e-5 relative.
-    assert small_map.eig_fraction < 1.0   # the Newton path was used
-    kl = small_map.k_L
-    KL, KA = (g.reshape(-1, 1) for g in np.meshgrid(kl, small_map.k_A, indexing="ij"))
+# The compiled map against the batched eigvals reference (numpy.linalg.eigvals + track) at every
+# point. Both find roots of the same characteristic function, Newton/Aberth converged to steps of
+# 1e-13 |lambda|, LAPACK with a backward error ~1e-16 |A| amplified by the eigenvalue's condition
+# number. Largest difference measured over the full default map (96 x 101^2 x 10, see
+# scripts/check_design_map.py): 1.7e-10 relative, at small L-type gains where mode 1 is nearly
+# undamped (|a| ~ 6e-4 1/s, b ~ 1.9 rad/s); 1e-8 relative leaves 60x margin and is the
+# product's promise (issue 16).
+MAP_RTOL = 1e-8
+
+
+def _reference(mp, kl, ka, n_modes=10):
+    KL, KA = (g.reshape(-1, 1) for g in np.meshgrid(kl, ka, indexing="ij"))
+    return maps.tracked_modes(mp, KL, KA, n_modes)
+
+
+def test_compiled_map_equals_batched_eigvals(small_map):
+    assert small_map.eig_fraction < 1.0   # the compiled path was used
+    shape = small_map.a.shape[1:]
     for i, x in enumerate(small_map.positions_m):
-        t = maps.tracked_modes(maps.modal_patches(_model(x), 12), KL, KA, 10)
-        ref = (t.a + 1j * t.b).reshape(small_map.a.shape[1:])
+        t = _reference(maps.modal_patches(_model(x), 12), small_map.k_L, small_map.k_A)
+        ref = (t.a + 1j * t.b).reshape(shape)
         got = small_map.a[i] + 1j * small_map.b[i]
-        assert np.max(np.abs(got - ref) / np.abs(ref)) < 1e-5
+        assert np.max(np.abs(got - ref) / np.abs(ref)) < MAP_RTOL
+        np.testing.assert_array_equal(small_map.overdamped[i], t.overdamped.reshape(shape))
+        # the masks the design is read from: (3.3) per mode and (3.4) at the report's 5 %
+        np.testing.assert_array_equal(small_map.stable[i], t.a.reshape(shape) < -maps.ROUNDOFF_RAD_S)
+        chat = t.b.reshape(shape) >= 1.05 * small_map.omega[i]
+        np.testing.assert_array_equal(small_map.with_chatter_tol(0.05).chatter[i], chat)
+
+
+def _kernel(mp, kl, ka, K):
+    N = kl.size * ka.size
+    a, b, ovl = np.empty((N, K)), np.empty((N, K)), np.empty((N, K))
+    over, status = np.empty((N, K), dtype=bool), np.empty(N, dtype=np.int8)
+    _newton.map_position(mp.omega, mp.B[:, 0].copy(), mp.L[:, 0].copy(), mp.c, mp.Rl[0, 0],
+                         mp.Rb[0, 0], mp.Mu[0, 0], mp.omega_cut, maps.ACCEPT_OVERLAP, kl, ka, K,
+                         a, b, over, ovl, status)
+    return a, b, over, ovl, status
+
+
+def _check_paths(mp, kl, ka, K, least):
+    # Each path of the kernel on its own points against the batched eigvals reference:
+    # Newton where its roots are vouched for, every root by Aberth-Ehrlich + greedy tracking
+    # elsewhere, LAPACK (the reference itself) only where neither certifies its roots.
+    a, b, over, ovl, status = _kernel(mp, kl, ka, K)
+    t = _reference(mp, kl, ka, K)
+    for path in (_newton.NEWTON, _newton.ABERTH):
+        sel = status == path
+        assert sel.sum() >= least
+        ref = t.a[sel] + 1j * t.b[sel]
+        assert np.max(np.abs(a[sel] + 1j * b[sel] - ref) / np.abs(ref)) < MAP_RTOL
+        np.testing.assert_array_equal(over[sel], t.overdamped[sel])
+        # the same single-precision arithmetic on roots equal to ~1e-10: a few float32 ulps
+        np.testing.assert_allclose(ovl[sel], t.overlap[sel], rtol=1e-5)
+    assert (status == _newton.LAPACK).mean() < 0.01
+    return over, status
+
+
+@pytest.mark.parametrize("x", [0.0, 0.9])
+def test_kernel_paths_each_match_the_reference(x):
+    # At the hub the patch hardly bends mode 1's curvature node region, and Newton's roots are
+    # not vouched for at most points (Aberth everywhere but the corner); at 0.9 m mostly Newton.
+    _check_paths(maps.modal_patches(_model(x), 12), np.linspace(0.0, 1e4, 41),
+                 np.linspace(0.0, 1e4, 41), 10, least=9)
+
+
+def test_kernel_overdamped_split_matches_the_reference():
+    # Three hand-made modes with a residual and strong A-type damping of mode 1 (r_1 = k_A
+    # against 2 omega_1 = 2): its pair splits into two real roots for k_A above ~2, and the
+    # slower one (the overdamped twin rule of track) must be reported with b = 0.
+    mp = _hand([1.0, 3.0, 6.0], [1.0, 0.5, 0.3], ell=[0.2, 0.1, -0.1], rb=0.01, rl=0.005,
+               residual=True)
+    over, status = _check_paths(mp, np.linspace(0.0, 0.5, 6), np.linspace(0.0, 10.0, 41), 3,
+                                least=10)
+    assert over[status == _newton.ABERTH].any()
 
 
 def test_pure_A_type_column_is_stable_everywhere(small_map):

@@ -41,6 +41,7 @@ from tqdm import tqdm
 
 from .. import eigen, fe
 from ..config import Config, Patch
+from . import _newton
 
 # Decay rates within this band of zero are round-off, not stability or instability: the state
 # matrices have norms ~1e3 (omega_m ~ 700 rad/s, 1/eps up to ~500 1/s at the smallest nonzero
@@ -49,7 +50,9 @@ from ..config import Config, Patch
 ROUNDOFF_RAD_S = 1e-9
 
 # A Newton root is taken as mode k without the global matching only if its eigenvector lies at
-# least this much in mode k (see _accept); elsewhere the batched eigvals path decides.
+# least this much in mode k and most in it (see flexsim.design._newton: two different
+# eigenvectors both >= 0.9 in one mode are nearly parallel, which happens only near a
+# coalescence of roots); elsewhere every root is found and the greedy matching decides.
 ACCEPT_OVERLAP = 0.9
 
 
@@ -277,7 +280,7 @@ class DesignMap:
     overdamped: np.ndarray
     overlap_min: np.ndarray
     retained_modes: int
-    eig_fraction: float = 1.0   # share of grid points solved by batched eigvals (rest: Newton)
+    eig_fraction: float = 1.0   # share of grid points solved by batched eigvals (rest: compiled)
     chatter_tol: float = 0.0    # relative frequency rise tolerated before (3.4) calls it chatter
 
     @property
@@ -347,89 +350,40 @@ def secular_coefficients(mp: ModalPatches, k_L: np.ndarray, k_A: np.ndarray):
     return r, eps
 
 
-def newton_roots(mp: ModalPatches, r: np.ndarray, eps: np.ndarray, lam: np.ndarray,
-                 iters: int = 12, rtol: float = 1e-13):
-    """Newton's method for the roots of modes 1..K from guesses ``lam`` (N, K), all at once.
-
-    For mode k it iterates on ``g_k = (lambda^2 + omega_k^2) f(lambda)``, which has the same
-    root near ``i omega_k`` but not the pole there (Newton on f itself is thrown off by it).
-    Returns the roots (N, K) and a mask of those whose last step was below ``rtol |lambda|``.
-    """
-    K = lam.shape[1]
-    w2 = mp.omega**2
-    others = ~np.eye(K, mp.m, dtype=bool)                             # (K, m): j != k
-    diag = np.arange(K)
-    lam = np.array(lam, dtype=complex)
-    done = np.zeros(lam.shape, dtype=bool)
-    active = np.arange(lam.shape[0])                                  # rows still iterating
-    with np.errstate(divide="ignore", invalid="ignore"):   # zero-gain rows: D_k = 0, r = 0
-        for _ in range(iters):
-            x, ra, ea = lam[active], r[active], eps[active, None]
-            D = x[..., None] ** 2 + w2                                # (n, K, m)
-            Dk = D[:, diag, diag]
-            Dsafe = np.where(others, D, 1.0)
-            rD = np.where(others, ra[:, None, :] / Dsafe, 0.0)
-            T = rD.sum(axis=-1)
-            dT = -2.0 * x * (rD / Dsafe).sum(axis=-1)
-            h = 1.0 + ea * x + x * T
-            g = Dk * h + x * ra[:, :K]
-            dg = 2.0 * x * h + Dk * (ea + T + x * dT) + ra[:, :K]
-            step = g / dg
-            x = x - step
-            lam[active] = x
-            ok = np.abs(step) <= rtol * np.maximum(np.abs(x), 1.0)
-            done[active] = ok
-            active = active[~ok.all(axis=1)]
-            if active.size == 0:
-                break
-    return lam, done
-
-
-def _accept(mp: ModalPatches, lam: np.ndarray, done: np.ndarray) -> np.ndarray:
-    """(N,) points whose Newton roots are certainly the tracked modes: every root converged,
-    clearly complex (not near an overdamping split), inside the reduced model's band, and most
-    like its own mode (overlap >= ACCEPT_OVERLAP and largest for that mode, so the K roots are
-    distinct). Two different eigenvectors that are both >= 0.9 in one mode are nearly parallel,
-    which happens only near a coalescence of roots; there the greedy global matching decides."""
-    K = lam.shape[1]
-    lam = np.where(lam.imag < 0, lam.conj(), lam)
-    ovl = _overlaps_single(mp, lam, mp.m)                               # (N, m, K)
-    own = ovl[:, np.arange(K), np.arange(K)]
-    mine = ovl.argmax(axis=1) == np.arange(K)
-    clear = lam.imag > 1e-6 * np.abs(lam)
-    return (done & clear & mine & (own >= ACCEPT_OVERLAP) & (np.abs(lam) < mp.omega_cut)).all(axis=1)
-
-
 def _chunk_map(cfg: Config, positions, kl: np.ndarray, ka: np.ndarray, n_modes: int,
                retained: int, max_element_m: float | None, done_one):
-    """Maps for consecutive positions. The first is solved by batched ``eigvals``; each next one
-    starts Newton from the previous position's tracked roots (1 cm apart they move little) and
-    falls back to ``eigvals`` + overlap tracking wherever :func:`_accept` does not vouch."""
+    """Maps for consecutive positions, each solved by the compiled kernel
+    :func:`flexsim.design._newton.map_position` (Newton continued over the gain grid; every
+    root by Aberth-Ehrlich + the greedy overlap tracking of :func:`track` where the Newton roots
+    are not vouched for) and by batched ``eigvals`` (:func:`tracked_modes`) only where the
+    kernel cannot certify its root set. Returns the per-position results and the number of
+    points left to ``eigvals``."""
     KL, KA = (g.reshape(-1) for g in np.meshgrid(kl, ka, indexing="ij"))
-    out, prev, fallback = [], None, 0
+    N = KL.size
+    out, fallback = [], 0
     for x in positions:
         model = fe.assemble(single_patch_config(cfg, x), max_element_m)
         mp = modal_patches(model, retained)
         k = min(n_modes, mp.m)
-        if prev is None or not mp.has_residual:
+        if not mp.has_residual:   # every mode retained (tiny meshes): the batched path
             t = tracked_modes(mp, KL[:, None], KA[:, None], n_modes)
-            fallback += KL.size
+            fallback += N
         else:
-            zero = (KL == 0) & (KA == 0)
-            r, eps = secular_coefficients(mp, KL, KA)
-            lam, conv = newton_roots(mp, r, eps, prev)
-            ok = _accept(mp, lam, conv) & ~zero
-            lam = np.where(lam.imag < 0, lam.conj(), lam)
-            a, b = lam.real.copy(), lam.imag.copy()
-            over = np.zeros(a.shape, dtype=bool)
-            ovl = _overlaps_single(mp, lam, k)[:, np.arange(k), np.arange(k)].astype(float)
-            bad = np.nonzero(~ok)[0]
+            a, b = np.empty((N, k)), np.empty((N, k))
+            over = np.empty((N, k), dtype=bool)
+            ovl = np.empty((N, k))
+            status = np.empty(N, dtype=np.int8)
+            _newton.map_position(mp.omega, np.ascontiguousarray(mp.B[:, 0]),
+                                 np.ascontiguousarray(mp.L[:, 0]), float(mp.c),
+                                 float(mp.Rl[0, 0]), float(mp.Rb[0, 0]), float(mp.Mu[0, 0]),
+                                 float(mp.omega_cut), ACCEPT_OVERLAP, kl, ka, k,
+                                 a, b, over, ovl, status)
+            bad = np.nonzero(status == _newton.LAPACK)[0]
             fallback += bad.size
             if bad.size:
                 tb = tracked_modes(mp, KL[bad, None], KA[bad, None], n_modes)
                 a[bad], b[bad], over[bad], ovl[bad] = tb.a, tb.b, tb.overdamped, tb.overlap
             t = Tracked(a=a, b=b, overdamped=over, overlap=ovl)
-        prev = t.a + 1j * t.b
         out.append((mp.omega[:k], t))
         done_one()
     return out, fallback
@@ -442,7 +396,8 @@ def design_map(cfg: Config, positions_m=None, gain_max: float = 1e4, grid: int =
 
     ``retained`` undamped modes (plus the static residual) represent each patch-loaded link;
     ``n_modes`` of them are tracked and judged. The positions are split into ``workers``
-    consecutive runs solved on threads (LAPACK and NumPy release the GIL); see
+    consecutive runs solved on threads (the compiled kernel, LAPACK and NumPy release the GIL;
+    each position is solved on its own, so the split does not change the result); see
     :func:`_chunk_map`. Progress bar on stderr.
     """
     if retained < n_modes:
