@@ -150,7 +150,8 @@ def test_compiled_map_equals_batched_eigvals(small_map):
         assert np.max(np.abs(got - ref) / np.abs(ref)) < MAP_RTOL
         np.testing.assert_array_equal(small_map.overdamped[i], t.overdamped.reshape(shape))
         # the masks the design is read from: (3.3) per mode and (3.4) at the report's 5 %
-        np.testing.assert_array_equal(small_map.stable[i], t.a.reshape(shape) < -maps.ROUNDOFF_RAD_S)
+        stable = t.a.reshape(shape) < -maps.ROUNDOFF_RAD_S
+        np.testing.assert_array_equal(small_map.stable[i], stable)
         chat = t.b.reshape(shape) >= 1.05 * small_map.omega[i]
         np.testing.assert_array_equal(small_map.with_chatter_tol(0.05).chatter[i], chat)
 
@@ -167,13 +168,16 @@ def _kernel(mp, kl, ka, K):
 
 def _check_paths(mp, kl, ka, K, least):
     # Each path of the kernel on its own points against the batched eigvals reference:
-    # Newton where its roots are vouched for, every root by Aberth-Ehrlich + greedy tracking
-    # elsewhere, LAPACK (the reference itself) only where neither certifies its roots.
+    # Newton where its roots are vouched for, else every root (by Newton per pair, or by
+    # Aberth-Ehrlich) + greedy tracking, LAPACK (the reference itself) only where neither
+    # certifies its roots. ``least``: points each path must have solved (not a vacuous check).
     a, b, over, ovl, status = _kernel(mp, kl, ka, K)
     t = _reference(mp, kl, ka, K)
-    for path in (_newton.NEWTON, _newton.ABERTH):
+    for path, need in zip((_newton.NEWTON, _newton.PAIRS, _newton.ABERTH), least):
         sel = status == path
-        assert sel.sum() >= least
+        assert sel.sum() >= need
+        if not sel.any():
+            continue
         ref = t.a[sel] + 1j * t.b[sel]
         assert np.max(np.abs(a[sel] + 1j * b[sel] - ref) / np.abs(ref)) < MAP_RTOL
         np.testing.assert_array_equal(over[sel], t.overdamped[sel])
@@ -185,10 +189,11 @@ def _check_paths(mp, kl, ka, K, least):
 
 @pytest.mark.parametrize("x", [0.0, 0.9])
 def test_kernel_paths_each_match_the_reference(x):
-    # At the hub the patch hardly bends mode 1's curvature node region, and Newton's roots are
-    # not vouched for at most points (Aberth everywhere but the corner); at 0.9 m mostly Newton.
+    # With the patch at the hub modes 8-10 are mixed (overlap 0.74-0.87 in their own mode), so
+    # Newton's roots are not vouched for at most points and every root is found; at 0.9 m
+    # mostly Newton.
     _check_paths(maps.modal_patches(_model(x), 12), np.linspace(0.0, 1e4, 41),
-                 np.linspace(0.0, 1e4, 41), 10, least=9)
+                 np.linspace(0.0, 1e4, 41), 10, least=(9, 9, 0))
 
 
 def test_kernel_overdamped_split_matches_the_reference():
@@ -198,7 +203,7 @@ def test_kernel_overdamped_split_matches_the_reference():
     mp = _hand([1.0, 3.0, 6.0], [1.0, 0.5, 0.3], ell=[0.2, 0.1, -0.1], rb=0.01, rl=0.005,
                residual=True)
     over, status = _check_paths(mp, np.linspace(0.0, 0.5, 6), np.linspace(0.0, 10.0, 41), 3,
-                                least=10)
+                                least=(10, 0, 10))
     assert over[status == _newton.ABERTH].any()
 
 

@@ -10,8 +10,12 @@ The roots are taken without the global matching only where every one converged, 
 complex, lies inside the reduced model's band and is most like its own mode with overlap
 >= ACCEPT_OVERLAP (:func:`flexsim.design.maps._accept`'s test, computed as it is).
 
-Elsewhere (overdamped splits, mixed modes, no convergence) every one of the 2m + 1 roots of the
-characteristic polynomial is found by the Aberth-Ehrlich iteration, the Newton correction of
+Elsewhere every one of the 2m + 1 roots of the characteristic polynomial is found, and the K
+modes are matched to them as :func:`flexsim.design.maps.track` does. Where no root but the
+residual's is near the real axis (mixed modes, e.g. modes 8-10 with the patch at the hub), by
+Newton once per undamped pair (modes K+1..m from the neighbouring gain point) and on the real
+residual root, the set certified by convergence, distinctness and the first power sum
+(:func:`_pairs`). Otherwise (overdamped splits, no convergence) by the Aberth-Ehrlich iteration, the Newton correction of
 each root taken from the secular form (with the pole nearest that root removed, as above, so no
 cancellation), and the K modes are matched by the same greedy overlap assignment and overdamped
 twin rule as :func:`flexsim.design.maps.track`. The root set is accepted only if every root
@@ -36,8 +40,9 @@ import numpy as np
 
 # Status per grid point, written by map_position.
 NEWTON = 0      # the K Newton roots, vouched for by the overlap test
-ABERTH = 1      # every root by Aberth-Ehrlich, then greedy overlap tracking
-LAPACK = 2      # left to the caller's batched eigvals (numpy.linalg)
+PAIRS = 1       # every root by Newton, one per undamped pair (all complex), then greedy tracking
+ABERTH = 2      # every root by Aberth-Ehrlich, then greedy overlap tracking
+LAPACK = 3      # left to the caller's batched eigvals (numpy.linalg)
 
 NEWTON_ITERS = 12
 NEWTON_RTOL = 1e-13
@@ -50,7 +55,15 @@ REAL_AMBIGUOUS = 1e-6
 TINY = 1e-300   # keeps 1 / |D_k|^2 finite where the j = k term is multiplied by zero
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def _div(u, v):
+    """u / v, NaN where v == 0 (Numba raises there; NaN makes the root fail its checks)."""
+    if v == 0:
+        return complex(np.nan, np.nan)
+    return u / v
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
 def _newton_ratio(xr, xi, k, w2, r, eps):
     """g_k / g_k' at x = xr + i xi (complex), g_k = D_k f with D_j = x^2 + omega_j^2, and
     P / P' (P = prod_j D_j f, the characteristic polynomial over eps) from the same sums."""
@@ -86,7 +99,7 @@ def _newton_ratio(xr, xi, k, w2, r, eps):
     return g, dg, complex(pr, pi)
 
 
-@numba.njit(cache=True, nogil=True, fastmath=True)
+@numba.njit(cache=True, nogil=True, fastmath=True, error_model="numpy")
 def _g(xr, xi, k, w2, r, eps):
     """g_k and g_k' at x = xr + i xi (the sums of _newton_ratio without P'/P's). Branch-free
     over j (the j = k term is multiplied by zero, its reciprocal kept finite by ``TINY``) and
@@ -118,19 +131,19 @@ def _g(xr, xi, k, w2, r, eps):
     return g, dg
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, error_model="numpy")
 def _newton(x, k, w2, r, eps):
     """Newton on g_k from x: (root, converged), as maps.newton_roots did for one mode."""
     for _ in range(NEWTON_ITERS):
         g, dg = _g(x.real, x.imag, k, w2, r, eps)
-        step = g / dg
+        step = _div(g, dg)
         x = x - step
         if abs(step) <= NEWTON_RTOL * max(abs(x), 1.0):
             return x, True
     return x, False
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, error_model="numpy")
 def _overlaps(lam, g2, w2, mu, q):
     """Single-precision overlaps of root ``lam`` with modes 1..m into ``q`` (m,), as
     maps._overlaps_single (the same operations in the same order, numpy's pairwise sum of the
@@ -174,7 +187,7 @@ def _overlaps(lam, g2, w2, mu, q):
         q[j] = q[j] / norm
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, error_model="numpy")
 def _aberth(z, w2, r, eps, omega):
     """All 2m + 1 roots by Aberth-Ehrlich from the guesses in ``z`` (updated in place); True if
     the set passes the checks of the module docstring (real roots then have imag == 0)."""
@@ -197,12 +210,12 @@ def _aberth(z, w2, r, eps, omega):
             den = dg + g * p
             if den == 0:
                 return False
-            N = g / den                          # P / P'
+            N = _div(g, den)                     # P / P'
             s = 0j
             for l in range(n):
                 if l != i:
-                    s += 1.0 / (zi - z[l])
-            w = N / (1.0 - N * s)
+                    s += _div(1.0 + 0j, zi - z[l])
+            w = _div(N, 1.0 - N * s)
             z[i] = zi - w
             conv[i] = abs(w) <= NEWTON_RTOL * max(abs(z[i]), 1.0)
             if not conv[i]:
@@ -233,7 +246,7 @@ def _aberth(z, w2, r, eps, omega):
                     k = j
             for _ in range(3):
                 g, dg = _g(x.real, 0.0, k, w2, r, eps)
-                x = complex(x.real - (g / dg).real, 0.0)
+                x = complex(x.real - _div(g, dg).real, 0.0)
             z[i] = x
         elif rel <= REAL_AMBIGUOUS:
             return False
@@ -253,7 +266,49 @@ def _aberth(z, w2, r, eps, omega):
     return True
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def _pairs(lam, conv, K, nb, zu, have, omega, w2, r, eps, z):
+    """Every root without Aberth where no root is near the real axis but the residual's: modes
+    1..K from the Newton attempt (``lam``, ``conv``), modes K+1..m and the residual's real root
+    by Newton from the neighbouring point's roots (``zu[nb]`` if ``have[nb]``) or the undamped
+    poles and -1/eps. Writes the m upper roots and the real one into ``z`` (m + 1,) and returns
+    True if all converged, the m are clearly complex and distinct, and the first power sum
+    ``2 sum Re z_j + z_m = -1/eps`` holds: then, the polynomial being real of degree 2m + 1,
+    these and their conjugates are all its roots."""
+    m = w2.size
+    nbok = nb >= 0 and have[nb]
+    for j in range(m):
+        if j < K:
+            x = lam[j]
+            if not conv[j]:
+                return False
+        else:
+            x0 = zu[nb, j] if nbok else complex(0.0, omega[j])
+            x, done = _newton(x0, j, w2, r, eps)
+            if not done:
+                return False
+            if x.imag < 0:
+                x = x.conjugate()
+        if not x.imag > REAL_AMBIGUOUS * abs(x):
+            return False
+        z[j] = x
+    x0 = zu[nb, m].real if nbok else -1.0 / eps
+    x, done = _newton(complex(x0, 0.0), m - 1, w2, r, eps)
+    if not done:
+        return False
+    z[m] = x
+    total = x.real + 1.0 / eps
+    scale = abs(x.real)
+    for j in range(m):
+        total += 2.0 * z[j].real
+        scale += 2.0 * abs(z[j])
+        for l in range(j + 1, m):
+            if abs(z[j] - z[l]) <= 1e-8 * max(abs(z[j]), abs(z[l])):
+                return False
+    return abs(total) <= 1e-9 * scale
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
 def _track(z, K, g2, w2, mu, cut, a, b, over, ovl, q, work, own):
     """maps.track for one point: greedy overlap matching of modes 1..K to the candidates among
     the roots ``z`` (one of each complex pair, b > 0, and every real root, |z| < cut), the
@@ -311,7 +366,7 @@ def _track(z, K, g2, w2, mu, cut, a, b, over, ovl, q, work, own):
                     a[r] = z[c2].real
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, error_model="numpy")
 def map_position(omega, B, L, c, rl, rb, mu, cut, accept, kl, ka, K, a, b, over, ovl, status):
     """One position's map over the gain grid ``kl`` x ``ka`` (raveled with k_A fastest).
 
@@ -329,7 +384,11 @@ def map_position(omega, B, L, c, rl, rb, mu, cut, accept, kl, ka, K, a, b, over,
     mu32 = np.float32(mu)
     acc32 = np.float32(accept)     # numpy compares the float32 overlaps with float32(accept)
     r = np.empty(m)
-    lam = np.empty(K, dtype=np.complex128)
+    lam = np.empty(m, dtype=np.complex128)
+    conv = np.zeros(m, dtype=np.bool_)
+    zu = np.empty((kl.size * GA, m + 1), dtype=np.complex128)   # every root (PAIRS points)
+    have = np.zeros(kl.size * GA, dtype=np.bool_)
+    z2 = np.empty(m + 1, dtype=np.complex128)
     q = np.empty(m, dtype=np.float32)
     n_all = 2 * m + 1
     z = np.empty(n_all, dtype=np.complex128)
@@ -371,6 +430,7 @@ def map_position(omega, B, L, c, rl, rb, mu, cut, accept, kl, ka, K, a, b, over,
             if x.imag < 0:
                 x = x.conjugate()
             lam[k] = x
+            conv[k] = done
             if not (done and x.imag > 1e-6 * abs(x) and abs(x) < cut):
                 ok = False
         if ok:
@@ -399,6 +459,12 @@ def map_position(omega, B, L, c, rl, rb, mu, cut, accept, kl, ka, K, a, b, over,
         # is not conjugate-symmetric (a symmetric set cannot split a pair onto the real axis)
         if eps == 0.0:
             status[n] = LAPACK
+            continue
+        if _pairs(lam, conv, K, nb, zu, have, omega, w2, r, eps, z2):
+            zu[n, :] = z2
+            have[n] = True
+            _track(z2, K, g2, w2, mu32, cut, a[n], b[n], over[n], ovl[n], q, work, own)
+            status[n] = PAIRS
             continue
         if last == nb and nb >= 0:
             for i in range(n_all):
