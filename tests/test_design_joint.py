@@ -103,3 +103,19 @@ def test_full_check_finds_the_growing_mesh_mode_the_pencil_finds():
     # Table 4.2 has no growing mode; with k_L = 0 the exact answer is <= 0 (2.44).
     d0 = joint.evaluate(CFG, *TABLE_4_2, full_check=True, voltage=False)
     assert d0.full_grows is False and d0.full_roundoff < joint.FULL_NOISE_1_S
+
+
+def test_the_reduced_model_is_gain_free_and_reused_per_layout():
+    # fe.assemble and maps.modal_patches see only the patch positions, so a cached reduced model
+    # (reused by the optimiser while it moves the gains on one 1 mm layout) must give exactly
+    # the judgement of a fresh assembly.
+    cache = {}
+    fresh = joint.evaluate(CFG, *TABLE_4_2, full_check=True)
+    first = joint.evaluate(CFG, TABLE_4_2[0], [1.0, 2.0, 3.0], [4.0, 5.0, 6.0], cache=cache)
+    again = joint.evaluate(CFG, *TABLE_4_2, full_check=True, cache=cache)
+    assert len([k for k in cache if k[1] == "model"]) == 1        # one layout, one assembly
+    assert first.a[0] != again.a[0]
+    for field in ("a", "b", "omega", "peak_voltage_v"):
+        np.testing.assert_array_equal(getattr(again, field), getattr(fresh, field))
+    assert (again.band_max_real, again.full_max_real, again.full_roundoff) == (
+        fresh.band_max_real, fresh.full_max_real, fresh.full_roundoff)

@@ -156,22 +156,40 @@ def slew_peak_voltage(cfg: Config, mp: maps.ModalPatches, k_L, k_A,
     return np.abs(s).max(axis=1)
 
 
+def _reduced(c: Config, starts_m: np.ndarray, retained: int | None, cache: dict | None):
+    """The FE model of layout ``c`` and its reduced model to ``retained`` modes (every mode if
+    None), from ``cache`` when it holds this layout. Neither depends on the gains (only the
+    patch positions enter the mesh, mass, stiffness and selectors), so an optimiser that moves
+    the gains on the same 1 mm layout reuses one assembly and one eigen-solve."""
+    key = (tuple(float(s) for s in starts_m), retained)
+    if cache is not None and key in cache:
+        return cache[key]
+    model = (cache[key[0], "model"] if cache is not None and (key[0], "model") in cache
+             else fe.assemble(c))
+    mp = maps.modal_patches(model, model.n_dof if retained is None else retained)
+    if cache is not None:
+        cache[key[0], "model"] = model
+        cache[key] = (model, mp)
+    return model, mp
+
+
 def evaluate(cfg: Config, starts_m, k_L, k_A, n_modes: int = 10, retained: int = 12,
              chatter_tol: float = 0.0, voltage: bool = True,
-             full_check: bool = False, roundoff: bool = True) -> JointDesign:
+             full_check: bool = False, roundoff: bool = True,
+             cache: dict | None = None) -> JointDesign:
     """Judge one multi-patch design on ``cfg``'s link (mesh conforming to every patch).
 
     The peak voltage is infinite when the reduced model has a growing eigenvalue (the slew
     response grows without bound). ``full_check``: also the largest real part over every
     eigenvalue of the full FE model (``full_max_real``, the check of the reduction, which sees
     the modes above its band) and, if ``roundoff``, the same with k_L = 0 (``full_roundoff``:
-    exact answer <= 0, so it measures the round-off)."""
+    exact answer <= 0, so it measures the round-off). ``cache``: a dict (kept by the caller)
+    in which the FE and reduced models are kept per layout (see :func:`_reduced`)."""
     starts_m = np.asarray(starts_m, float)
     k_L, k_A = np.asarray(k_L, float), np.asarray(k_A, float)
     c = cfg.with_patches([Patch(start_m=float(s), k_L=float(kl), k_A=float(ka))
                           for s, kl, ka in zip(starts_m, k_L, k_A)])
-    model = fe.assemble(c)
-    mp = maps.modal_patches(model, retained)
+    model, mp = _reduced(c, starts_m, retained, cache)
     t = maps.tracked_modes(mp, k_L[None], k_A[None], n_modes)
     lam = np.linalg.eigvals(maps.state_matrices(mp, k_L[None], k_A[None])[0])
     band = float(lam.real[np.abs(lam) < mp.omega_cut].max())
@@ -180,21 +198,22 @@ def evaluate(cfg: Config, starts_m, k_L, k_A, n_modes: int = 10, retained: int =
             else np.full(starts_m.size, np.inf if voltage else np.nan))
     full = noise = freq = None
     if full_check:
-        lf = _full_eigenvalues(model, k_L, k_A)
+        full_mp = _reduced(c, starts_m, None, cache)[1]
+        lf = _full_eigenvalues(full_mp, k_L, k_A)
         top = lf[np.argmax(lf.real)]
         full, freq = float(top.real), float(abs(top.imag))
         if roundoff:
-            noise = float(_full_eigenvalues(model, np.zeros_like(k_L), k_A).real.max())
+            noise = float(_full_eigenvalues(full_mp, np.zeros_like(k_L), k_A).real.max())
     return JointDesign(starts_m, k_L, k_A, t.a[0], t.b[0], mp.omega[:t.a.shape[1]], peak,
                        cfg.pzt.max_voltage_v, chatter_tol, band, full, noise, freq)
 
 
-def _full_eigenvalues(model: fe.FEModel, k_L, k_A) -> np.ndarray:
+def _full_eigenvalues(mp: maps.ModalPatches, k_L, k_A) -> np.ndarray:
     """Every eigenvalue of the FE model (all 2n modal states, no reduction): the modal state
-    matrix of :func:`maps.state_matrices` with every mode retained. Scaled by omega rather than by
-    the mass matrix, it has ~1e-10 1/s round-off where the first-order pencil of
-    :func:`flexsim.eigen.state_matrices` shows ~1e-4 (|lambda|max ~ 1e9 there)."""
-    mp = maps.modal_patches(model, model.n_dof)
+    matrix of :func:`maps.state_matrices` with every mode retained (``mp`` reduced to every
+    mode). Scaled by omega rather than by the mass matrix, it has ~1e-10 1/s round-off where the
+    first-order pencil of :func:`flexsim.eigen.state_matrices` shows ~1e-4 (|lambda|max ~ 1e9
+    there)."""
     A = maps.state_matrices(mp, np.asarray(k_L, float)[None], np.asarray(k_A, float)[None])[0]
     return np.linalg.eigvals(A)
 
@@ -249,9 +268,11 @@ def optimise(cfg: Config, starts: list[tuple], gain_max: float = 1e4, n_modes: i
         return (s, np.clip(x[p:2 * p], 0.0, 1.0) * gain_max,
                 np.clip(x[2 * p:], 0.0, 1.0) * gain_max)
 
+    cache = {}   # FE and reduced models per 1 mm layout: the gains move without re-assembly
+
     def full(args):
         return evaluate(cfg, *args, n_modes, retained, chatter_tol, full_check=True,
-                        roundoff=False)
+                        roundoff=False, cache=cache)
 
     def fun(x):
         nonlocal count, least, least_val, checked, checked_val
@@ -264,7 +285,7 @@ def optimise(cfg: Config, starts: list[tuple], gain_max: float = 1e4, n_modes: i
             return 10.0 + bad
         order = np.argsort(s)
         args = (s[order], kl[order], ka[order])
-        d = evaluate(cfg, *args, n_modes, retained, chatter_tol, voltage=False)
+        d = evaluate(cfg, *args, n_modes, retained, chatter_tol, voltage=False, cache=cache)
         val = _penalised(d)
         if val < least_val:
             least, least_val = d, val
@@ -296,7 +317,7 @@ def optimise(cfg: Config, starts: list[tuple], gain_max: float = 1e4, n_modes: i
         best = checked if checked is not None else least
         if best is not None:
             best = evaluate(cfg, best.starts_m, best.k_L, best.k_A, n_modes, retained,
-                            chatter_tol, full_check=True)
+                            chatter_tol, full_check=True, cache=cache)
     return best, count
 
 
