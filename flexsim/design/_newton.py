@@ -8,22 +8,22 @@ roots just found at the neighbouring gain point, continued from the zero-gain co
 omega_k`` exactly) along k_A and, at k_A = 0, along k_L. Each position is solved on its own.
 The roots are taken without the global matching only where every one converged, is clearly
 complex, lies inside the reduced model's band and is most like its own mode with overlap
->= ACCEPT_OVERLAP (:func:`flexsim.design.maps._accept`'s test, computed as it is).
+>= ACCEPT_OVERLAP (the acceptance test of the NumPy map this kernel replaced, computed as it
+was).
 
 Elsewhere every one of the 2m + 1 roots of the characteristic polynomial is found, and the K
 modes are matched to them as :func:`flexsim.design.maps.track` does. Where no root but the
 residual's is near the real axis (mixed modes, e.g. modes 8-10 with the patch at the hub), by
 Newton once per undamped pair (modes K+1..m from the neighbouring gain point) and on the real
 residual root, the set certified by convergence, distinctness and the first power sum
-(:func:`_pairs`). Otherwise (overdamped splits, no convergence) by the Aberth-Ehrlich iteration, the Newton correction of
-each root taken from the secular form (with the pole nearest that root removed, as above, so no
-cancellation), and the K modes are matched by the same greedy overlap assignment and overdamped
-twin rule as :func:`flexsim.design.maps.track`. The root set is accepted only if every root
+(:func:`_pairs`). Otherwise (overdamped splits, no convergence) by the Aberth-Ehrlich
+iteration, the Newton correction of each root taken from the secular form (with the pole nearest
+that root removed, as above, so no cancellation). That root set is accepted only if every root
 converged, real roots are real to round-off (then polished on the real axis, so ``imag == 0``
 exactly as LAPACK reports them) and complex ones come in conjugate pairs, the 2m + 1 roots are
 distinct, and their sum equals ``-1/eps`` (the first power sum, from the polynomial's two
 leading coefficients). A point that fails is marked for the batched LAPACK path
-(:func:`flexsim.design.maps.tracked_modes`).
+(:func:`flexsim.design.maps.tracked_modes`): 23 of the default map's 979 296 points.
 
 Overlaps are computed in single precision with the operations of
 :func:`flexsim.design.maps._overlaps_single` in the same order, so the ranking that picks the
