@@ -133,13 +133,22 @@ def _g(xr, xi, k, w2, r, eps):
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def _newton(x, k, w2, r, eps):
-    """Newton on g_k from x: (root, converged), as maps.newton_roots did for one mode."""
+    """Newton on g_k from x: (root, converged). Converged: the last step was below
+    NEWTON_RTOL |x|, or the last two steps show quadratic convergence (a contraction by 1e3 or
+    more) and predict from it (s_(i+1) ~ s_i^3 / s_(i-1)^2) a next step below a tenth of that:
+    this saves the step that would only confirm."""
+    prev = np.inf
     for _ in range(NEWTON_ITERS):
         g, dg = _g(x.real, x.imag, k, w2, r, eps)
         step = _div(g, dg)
         x = x - step
-        if abs(step) <= NEWTON_RTOL * max(abs(x), 1.0):
+        s = abs(step)
+        tol = NEWTON_RTOL * max(abs(x), 1.0)
+        if s <= tol:
             return x, True
+        if prev < np.inf and s <= 1e-3 * prev and s * s * s <= 0.1 * tol * prev * prev:
+            return x, True
+        prev = s
     return x, False
 
 
