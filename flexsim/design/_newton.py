@@ -23,7 +23,8 @@ converged, real roots are real to round-off (then polished on the real axis, so 
 exactly as LAPACK reports them) and complex ones come in conjugate pairs, the 2m + 1 roots are
 distinct, and their sum equals ``-1/eps`` (the first power sum, from the polynomial's two
 leading coefficients). A point that fails is marked for the batched LAPACK path
-(:func:`flexsim.design.maps.tracked_modes`): 23 of the default map's 979 296 points.
+(:func:`flexsim.design.maps.tracked_modes`): 16 of the default map's 979 296 points
+(``DesignMap.eig_fraction`` reports the share).
 
 Overlaps are computed in single precision with the operations of
 :func:`flexsim.design.maps._overlaps_single` in the same order, so the ranking that picks the
