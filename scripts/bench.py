@@ -1,7 +1,7 @@
 """Real-time factors of the default 12 s composite slew on each model, and where the time goes.
 
     .venv/bin/python scripts/bench.py [--repeat 3] [--set section.key=value ...]
-    FLEXSIM_JIT=0 .venv/bin/python scripts/bench.py     # the Python loop, for the ratio
+    FLEXSIM_JIT=0 .venv/bin/python scripts/bench.py     # the same step interpreted, for the ratio
 
 One core: BLAS threads are limited to 1 (MuJoCo steps on one thread anyway). For each model it
 times the whole run (``flexsim.run.simulate.simulate``, the simulated window is ``sim.duration_s``)
@@ -11,7 +11,8 @@ and, separately on the same model, the loop's parts:
   by later runs), ``physics`` (the hub reference and ``mj_step`` alone, same steps),
   ``control`` (the run's loop without its logging, minus physics: the backward-Euler L part),
   ``logging`` (the rest of the run: copying the state every step, the series computed after).
-  The parts are timed on the loop the run uses: compiled (:mod:`flexsim._jit`) or Python;
+  The parts are timed on the run's own step (:mod:`flexsim.run._kernels`), compiled, or
+  interpreted under ``FLEXSIM_JIT=0``;
 - FE: ``physics`` (the exact exponential update alone), ``control`` (feedback demand and
   saturation, the same number of times), ``logging`` (the rest).
 
@@ -39,6 +40,8 @@ from flexsim import fe  # noqa: E402
 from flexsim.fe.modal import Modal, discretise  # noqa: E402
 from flexsim.fe.slewing import damping_matrix, system_matrices  # noqa: E402
 from flexsim.run import maneuver  # noqa: E402
+from flexsim.chain import tuning  # noqa: E402
+from flexsim.fe import model as fe_model  # noqa: E402
 from flexsim.run import mujoco_run as mj_sim  # noqa: E402
 from flexsim.run.simulate import simulate  # noqa: E402
 
@@ -58,8 +61,9 @@ def bench_mujoco(cfg, repeat):
 
     law = PztFeedback.from_config(cfg, "composite")
     profile = maneuver.build(cfg)
-    mj_sim._params.cache_clear()
-    mj_sim._compiled.cache_clear()
+    tuning._chain_params.cache_clear()  # time the build from scratch
+    fe_model._clamped_frequencies.cache_clear()
+    mj_sim._COMPILED.clear()
     build = best(lambda: mj_sim.prepare(cfg, law), 1)
     total = best(lambda: simulate(cfg, "composite", "mujoco"), repeat)
     model, data, sig, ex = mj_sim.prepare(cfg, law)
@@ -67,26 +71,13 @@ def bench_mujoco(cfg, repeat):
     t = np.arange(n) * cfg.sim.timestep_s
     ref = (profile.angle(t), profile.rate(t), profile.accel(t))
     l_part = mj_sim.LPart(model, sig, ex, law)
-    kernel = _jit.step_range
-    if kernel is not None:
-        logs = (np.zeros((n, model.nq)), np.zeros((n, model.nv)), np.zeros((n, model.nu)),
-                np.zeros((n, len(law.k_L))), np.zeros(n))
+    logs = (np.zeros((n, model.nq)), np.zeros((n, model.nv)), np.zeros((n, model.nu)),
+            np.zeros((n, len(law.k_L))), np.zeros(n))
 
-        def loop(use_l):
-            args = mj_sim.kernel_args(data, sig, ex, l_part, False, ref, logs, use_l=use_l,
-                                      log=False)
-            mujoco.mj_resetData(model, data)
-            kernel(model._address, data._address, 0, n, *args)
-    else:
-        hub, pz = sig.hub_actuator_id, sig.pzt_actuator_ids
-
-        def loop(use_l):
-            mujoco.mj_resetData(model, data)
-            for k in range(n):
-                data.ctrl[hub] = ref[0][k]
-                mujoco.mj_step(model, data)
-                if use_l:
-                    l_part(data, data.actuator_force[pz])
+    def loop(use_l):  # the run's own step (flexsim.run._kernels), without its logging
+        args = mj_sim.kernel_args(data, sig, ex, l_part, False, ref, logs, use_l=use_l, log=False)
+        mujoco.mj_resetData(model, data)
+        _jit.step_range(model._address, data._address, 0, n, *args)
 
     phys = best(lambda: loop(False), repeat)  # hub reference and mj_step: the physics
     ctrl = max(0.0, best(lambda: loop(True), repeat) - phys)
@@ -138,7 +129,7 @@ def main() -> int:
     print(f"default slew: {cfg.maneuver.angle_deg:g} deg {cfg.maneuver.profile} over "
           f"{cfg.maneuver.rise_time_s:g} s, window {cfg.sim.duration_s:g} s, h = "
           f"{cfg.sim.timestep_s:g} s, composite controller, one core; best of {args.repeat}")
-    loop = "compiled (numba)" if _jit.step_range is not None else f"Python ({_jit.REASON})"
+    loop = "compiled (numba)" if _jit.COMPILED else f"interpreted ({_jit.REASON})"
     print(f"MuJoCo loop: {loop}")
     print(f"{'model':<7} {'real-time x':>11} {'run s':>7} {'physics':>8} {'control':>8} "
           f"{'logging':>8} {'build s':>8}")

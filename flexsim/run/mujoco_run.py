@@ -24,8 +24,9 @@ Per step (``sim.timestep_s``, the chain's integrator, ``implicitfast`` by defaul
   arms of the undeformed chain (:func:`flexsim.chain.lever_arms`); its relative error is of the order of the
   squared hinge angles (1e-8 here), checked against the chain's sensors in the tests.
 
-The loop runs compiled (:mod:`flexsim.run._kernels`, Numba) unless the sampled experiment loop drives it
-or Numba is missing; the Python loop does the same steps (tested equal).
+Every step is :func:`flexsim.run._kernels.step_range`, the one copy of the step (compiled with Numba;
+interpreted under ``FLEXSIM_JIT=0``, tested equal): in chunks of :data:`CHECK_EVERY` steps, or one
+step per call when the sampled experiment loop sets the controls in between.
 
 Logged per step: qpos, qvel and actuator forces (the voltages actually applied, V). Shapes, the
 tip, the kinetic energy (:func:`planar_kinetic_energy`, equal to MuJoCo's ``mj_energyVel``) and
@@ -93,8 +94,8 @@ def prepare(cfg, law):
     _skip_unused_stages(model)
     sig = chain.ChainSignals(model)
     c = info.moment_constant_nm_per_v
-    for i, aid in enumerate(sig.pzt_actuator_ids):
-        model.actuator_biasprm[aid, 2] = -float(law.k_A[i]) / c
+    _set_a_part(model, sig, c, law)
+    for aid in sig.pzt_actuator_ids:
         model.actuator_ctrllimited[aid] = 0
     hub_joint = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "hub")
     hub_dof = model.jnt_dofadr[hub_joint]
@@ -149,9 +150,8 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
     pz = sig.pzt_actuator_ids
     hub_act = sig.hub_actuator_id
     prescribed = cfg.maneuver.mode == "prescribed"
-    k_L = np.asarray(law.k_L, float)
-    use_l = bool(np.any(k_L != 0.0))
     l_part = LPart(model, sig, ex, law)
+    use_l = l_part.active
     t_all = np.arange(n_steps + 1) * h
     th_d, th_d1, th_d2 = profile.angle(t_all), profile.rate(t_all), profile.accel(t_all)
 
@@ -161,40 +161,27 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
     v_l = np.zeros((n_steps + 1, len(pz)))
     qacc_hub = np.zeros(n_steps + 1)
     stable, message, last = True, "", n_steps
-    # The loop is the run's hot path (scripts/bench.py): compiled where Numba is there
-    # (flexsim.run._kernels), else in Python with views of MjData bound once. Either way nothing is done
-    # in it that can be done afterwards (energies, shapes, signals come from the states).
-    d_qpos, d_qvel, d_ctrl, d_force = data.qpos, data.qvel, data.ctrl, data.actuator_force
-    step = mujoco.mj_step
-    kernel = _kernels.step_range if sampled is None else None
-    if kernel is not None:
-        jit_args = kernel_args(data, sig, ex, l_part, prescribed, (th_d, th_d1, th_d2),
-                               (qpos, qvel, force, v_l, qacc_hub), use_l=use_l)
+    # The loop is the run's hot path (scripts/bench.py): the one step of flexsim.run._kernels,
+    # compiled. Nothing is done in it that can be done afterwards (energies, shapes, signals come
+    # from the states).
+    kernel = _kernels.step_range
+    args = kernel_args(data, sig, ex, l_part, prescribed, (th_d, th_d1, th_d2),
+                       (qpos, qvel, force, v_l, qacc_hub), use_l=use_l,
+                       external=sampled is not None)
+    m_addr, d_addr = model._address, data._address
+    d_qpos, d_qvel, d_ctrl = data.qpos, data.qvel, data.ctrl
     n = 0
     while n <= n_steps:
         end = min(n_steps + 1, (n // CHECK_EVERY + 1) * CHECK_EVERY)
-        if kernel is not None:
-            kernel(model._address, data._address, n, end, *jit_args)
-        else:
+        if sampled is None:
+            kernel(m_addr, d_addr, n, end, *args)
+        else:  # the sampled loop sets the controls between steps, from the state it senses
             for k in range(n, end):
-                if prescribed:
-                    d_qpos[hub_q] = th_d[k]
-                    d_qvel[hub_dof] = th_d1[k]
-                    data.qfrc_applied[hub_dof] = arm * th_d2[k]
-                else:
-                    d_ctrl[hub_act] = th_d[k]
-                if sampled is not None:
-                    hub_ctrl, d_ctrl[pz] = sampled.control(t_all[k], data)
-                    if not prescribed:
-                        d_ctrl[hub_act] = hub_ctrl
-                qpos[k] = d_qpos
-                qvel[k] = d_qvel
-                step(model, data)
-                force[k] = d_force
-                if use_l:
-                    v_l[k] = l_part(data, force[k, pz])
-                if prescribed:
-                    qacc_hub[k] = data.qacc[hub_dof]
+                _kernels.set_reference(k, *args[REFERENCE_ARGS])
+                hub_ctrl, d_ctrl[pz] = sampled.control(t_all[k], data)
+                if not prescribed:
+                    d_ctrl[hub_act] = hub_ctrl
+                kernel(m_addr, d_addr, k, k + 1, *args)
         n = end
         if not np.all(np.isfinite(d_qvel)) or np.max(np.abs(d_qpos[hq])) > 1.0:
             stable, last = False, end - 1
@@ -283,47 +270,31 @@ def planar_kinetic_energy(model):
     armature = model.dof_armature.copy()
 
     def kinetic(qpos, qvel):
-        if _kernels.kinetic is not None:
-            q, w = np.atleast_2d(np.asarray(qpos, float)), np.atleast_2d(np.asarray(qvel, float))
-            out = np.empty(len(q))
-            _kernels.kinetic(np.ascontiguousarray(q), np.ascontiguousarray(w), pos, com, mass, izz,
-                         armature, out)
-            return out
-        # Bodies along the first axis (cumulative sums over bodies run across whole rows).
-        q = np.ascontiguousarray(np.atleast_2d(qpos).T)
-        w = np.ascontiguousarray(np.atleast_2d(qvel).T)
-        # |v| is the same in any frame turned by a fixed angle at each instant: use the hub's
-        # (hub angle dropped), which is also where the trigonometry is cheapest.
-        phi = np.cumsum(q, axis=0)
-        phi -= q[:1]
-        cos, sin = np.cos(phi), np.sin(phi)
-        ox = np.empty_like(phi)
-        oy = np.empty_like(phi)
-        ox[0], oy[0] = pos[0, 0], pos[0, 1]
-        ox[1:] = cos[:-1] * pos[1:, :1] - sin[:-1] * pos[1:, 1:]
-        oy[1:] = sin[:-1] * pos[1:, :1] + cos[:-1] * pos[1:, 1:]
-        np.cumsum(ox, axis=0, out=ox)
-        np.cumsum(oy, axis=0, out=oy)
-        omega = np.cumsum(w, axis=0)
-        vx = omega * (ox + cos * com[:, :1] - sin * com[:, 1:]) - np.cumsum(w * ox, axis=0)
-        vy = omega * (oy + sin * com[:, :1] + cos * com[:, 1:]) - np.cumsum(w * oy, axis=0)
-        return 0.5 * (mass @ (vx * vx + vy * vy) + izz @ omega**2 + armature @ w**2)
+        q = np.ascontiguousarray(np.atleast_2d(np.asarray(qpos, float)))
+        w = np.ascontiguousarray(np.atleast_2d(np.asarray(qvel, float)))
+        out = np.empty(len(q))
+        _kernels.kinetic(q, w, pos, com, mass, izz, armature, out)
+        return out
 
     return kinetic
 
 
+REFERENCE_ARGS = slice(1, 13)  # the part of kernel_args that _kernels.set_reference takes
+
+
 def kernel_args(data, sig, ex, l_part: "LPart", prescribed: bool, reference, logs, *,
-                use_l: bool, log: bool = True) -> tuple:
-    """The arguments of the compiled loop (:data:`flexsim._kernels.step_range`) after its model and
+                use_l: bool, log: bool = True, external: bool = False) -> tuple:
+    """The arguments of the step (:func:`flexsim.run._kernels.step_range`) after its model and
     data addresses and step range: ``reference`` = (theta_d, theta_d', theta_d'') per step,
     ``logs`` = (qpos, qvel, force, V_L, hub qacc) arrays it fills. ``use_l``/``log`` off leave
-    out the L part / the logging (``scripts/bench.py`` times the parts so)."""
+    out the L part / the logging (``scripts/bench.py`` times the parts so); ``external``: the
+    caller sets the reference and controls of each step (the sampled experiment loop)."""
     th_d, th_d1, th_d2 = reference
-    return (bool(prescribed), th_d, th_d1, th_d2, float(ex["armature"]), int(ex["hub_qpos"]),
-            int(ex["hub_dof"]), int(sig.hub_actuator_id), data.qpos, data.qvel, data.ctrl,
-            data.actuator_force, data.qfrc_applied, data.qacc, *logs, l_part.s_full,
-            l_part.gain, l_part.h_gain, np.asarray(ex["dof_q"], np.int64),
-            np.asarray(sig.pzt_actuator_ids, np.int64), l_part.v_max, bool(use_l), bool(log))
+    return (bool(external), bool(prescribed), th_d, th_d1, th_d2, float(ex["armature"]),
+            int(ex["hub_qpos"]), int(ex["hub_dof"]), int(sig.hub_actuator_id), data.qpos,
+            data.qvel, data.ctrl, data.qfrc_applied, data.actuator_force, data.qacc, *logs,
+            l_part.s_full, l_part.gain, l_part.h_gain, l_part.dof_q, l_part.pz, l_part.v_max,
+            bool(use_l), bool(log))
 
 
 def omega_max(model) -> float:
@@ -389,12 +360,30 @@ def _tendon_matrix(model, tendon_ids) -> np.ndarray:
     return w
 
 
+def _set_a_part(model, sig, c: float, law) -> None:
+    """The A-type part of ``law`` as the PZT actuators' velocity terms:
+    ``actuator_biasprm[i, 2] = -k_A,i / c`` (implicit in the integrator)."""
+    for i, aid in enumerate(sig.pzt_actuator_ids):
+        model.actuator_biasprm[aid, 2] = -float(law.k_A[i]) / c
+
+
+def wire_law(model, sig, ex, law) -> "LPart":
+    """Wire another PZT ``law`` into a model :func:`prepare` made (``flexsim view`` switches
+    laws so): its A-type part as the actuators' velocity terms, the step's control sensitivity
+    measured again (it depends on them: ``ex["gain"]`` is updated), and its L-type part as the
+    :class:`LPart` returned."""
+    _set_a_part(model, sig, ex["c"], law)
+    ex["gain"] = _ctrl_sensitivity(model, sig.pzt_actuator_ids)
+    return LPart(model, sig, ex, law)
+
+
 class LPart:
-    """The backward-Euler L-type correction applied after each ``mj_step`` (module docstring).
+    """The matrices of the backward-Euler L-type part applied after each ``mj_step`` (module
+    docstring), for :func:`flexsim.run._kernels.l_correction`, the one copy of it.
 
     ``l_part(data, v_a)`` takes the A-part voltages MuJoCo just applied (p,), corrects
     ``data.qvel`` and ``data.qpos`` and returns the L-part voltages V_L (p,) with the sum
-    ``v_a + V_L`` clipped to +-v_max (the compiled loop, :mod:`flexsim.run._kernels`, does the same)."""
+    ``v_a + V_L`` clipped to +-v_max."""
 
     def __init__(self, model, sig, ex, law):
         k_L = np.asarray(law.k_L, float)
@@ -406,27 +395,30 @@ class LPart:
         self.s_full[:, hv] = s_mat
         self.gain = ex["gain"]
         self.h_gain = model.opt.timestep * ex["gain"]
-        self.dof_q = ex["dof_q"]
-        self.qpos_is_dof = model.nq == model.nv and np.array_equal(self.dof_q, np.arange(model.nv))
+        self.dof_q = np.asarray(ex["dof_q"], np.int64)
+        self.pz = np.asarray(sig.pzt_actuator_ids, np.int64)
         self.v_max = float(law.v_max)
+        self.active = bool(np.any(k_L != 0.0))
 
     def __call__(self, data, v_a: np.ndarray) -> np.ndarray:
-        v_l = -(self.s_full @ data.qvel)
-        total = v_a + v_l
-        if np.abs(total).max() > self.v_max:
-            v_l = np.clip(total, -self.v_max, self.v_max) - v_a
-        data.qvel += self.gain @ v_l
-        if self.qpos_is_dof:
-            data.qpos += self.h_gain @ v_l
-        else:
-            data.qpos[self.dof_q] += self.h_gain @ v_l
-        return v_l
+        force = np.array(data.actuator_force)
+        force[self.pz] = v_a
+        v_l = np.zeros(max(len(self.pz), 1))
+        _kernels.l_correction(data.qvel, data.qpos, force, self.pz, self.s_full, self.gain,
+                              self.h_gain, self.dof_q, self.v_max, v_l)
+        return v_l[:len(self.pz)]
 
 
 def step_once(model, data, sig, ex, law, profile, l_part: LPart | None = None) -> None:
-    """One step of the loop of :func:`run` (pd mode), for interactive use (``flexsim view``).
-    ``l_part``: an :class:`LPart` for ``law`` (built here if None and the law has k_L)."""
-    data.ctrl[sig.hub_actuator_id] = float(profile.angle(data.time))
-    mujoco.mj_step(model, data)
-    if np.any(np.asarray(law.k_L) != 0.0):
-        (l_part or LPart(model, sig, ex, law))(data, data.actuator_force[sig.pzt_actuator_ids])
+    """One step of the loop of :func:`run` (pd mode, no logging), for interactive use
+    (``flexsim view``): the same compiled step at ``theta_d(data.time)``. ``l_part``: the
+    :class:`LPart` of ``law`` (built here if None)."""
+    l_part = l_part or LPart(model, sig, ex, law)
+    ref = (np.array([float(profile.angle(data.time))]), np.zeros(1), np.zeros(1))
+    args = kernel_args(data, sig, ex, l_part, False, ref, _NO_LOGS, use_l=l_part.active,
+                       log=False)
+    _kernels.step_range(model._address, data._address, 0, 1, *args)
+
+
+# Logging arrays for a step that logs nothing (right types and ranks, never written).
+_NO_LOGS = (np.zeros((1, 1)), np.zeros((1, 1)), np.zeros((1, 1)), np.zeros((1, 1)), np.zeros(1))

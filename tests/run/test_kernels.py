@@ -1,7 +1,10 @@
-"""The compiled run loop (flexsim._jit) against the Python loop, and the kinetic energy computed
+"""The one MuJoCo step (flexsim.run._kernels), compiled, against the same functions interpreted
+(FLEXSIM_JIT=0, in a subprocess: the switch is read at import), and the kinetic energy computed
 after the run against MuJoCo's own (mj_energyVel)."""
 
 import os
+import subprocess
+import sys
 
 import mujoco
 import numpy as np
@@ -10,6 +13,7 @@ import pytest
 from controllers import PztFeedback
 from flexsim.run import _kernels as _jit
 from flexsim import config
+from flexsim.run import maneuver
 from flexsim.run import mujoco_run as mj_sim
 from flexsim.run.simulate import simulate
 
@@ -17,16 +21,13 @@ from flexsim.run.simulate import simulate
 @pytest.mark.skipif(os.environ.get("FLEXSIM_JIT") == "0", reason="FLEXSIM_JIT=0 turns it off")
 def test_numba_loop_is_active():
     """numba is a dependency: the fast path is what users get (FLEXSIM_JIT=0 turns it off)."""
-    assert _jit.step_range is not None, _jit.REASON
-    assert _jit.kinetic is not None, _jit.REASON
+    assert _jit.COMPILED, _jit.REASON
+    assert hasattr(_jit.step_range, "py_func") and hasattr(_jit.kinetic, "py_func")
 
 
-@pytest.mark.parametrize("use_jit", [True, False])
-def test_kinetic_energy_equals_mujoco(use_jit, monkeypatch):
-    """The vectorised planar kinetic energy equals mj_energyVel at random, large deflections
-    (hinges +-0.3 rad, so the chain's geometry matters) to round-off."""
-    if not use_jit:
-        monkeypatch.setattr(_jit, "kinetic", None)
+def test_kinetic_energy_equals_mujoco():
+    """The planar kinetic energy equals mj_energyVel at random, large deflections (hinges
+    +-0.3 rad, so the chain's geometry matters) to round-off."""
     cfg = config.defaults()
     model, data, _, ex = mj_sim.prepare(cfg, PztFeedback.from_config(cfg, "composite"))
     model.opt.enableflags |= int(mujoco.mjtEnableBit.mjENBL_ENERGY)
@@ -55,21 +56,83 @@ CASES = {
 }
 
 
+_INTERPRETED = """
+import sys, numpy as np
+from flexsim import config
+from flexsim.run import _kernels
+from flexsim.run.simulate import simulate
+assert not _kernels.COMPILED and _kernels.REASON == "FLEXSIM_JIT=0"
+cases = {cases!r}
+out = {{}}
+for name, sets in cases.items():
+    r = simulate(config.load(None, sets), "composite", "mujoco")
+    for key in ("tip_deflection_m", "hub_torque_nm", "voltage_v", "kinetic_j"):
+        out[name + "/" + key] = getattr(r, key)
+np.savez(sys.argv[1], **out)
+"""
+
+
+@pytest.fixture(scope="module")
+def interpreted(tmp_path_factory):
+    """The CASES run with FLEXSIM_JIT=0: the same step functions, interpreted."""
+    path = tmp_path_factory.mktemp("jit") / "interpreted.npz"
+    env = dict(os.environ, FLEXSIM_JIT="0")
+    subprocess.run([sys.executable, "-c", _INTERPRETED.format(cases=CASES), str(path)],
+                   env=env, check=True, timeout=600)
+    return np.load(path)
+
+
 @pytest.mark.parametrize("case", sorted(CASES))
-def test_compiled_loop_equals_python_loop(case, monkeypatch):
-    """Same steps, same run: tip to 1e-12 m, voltages to 1e-6 of the limit (the L part sums in
-    another order, and a voltage a round-off from the limit may clip on one side only)."""
+def test_compiled_step_equals_interpreted_step(case, interpreted):
+    """One implementation, two ways of running it: the same run to round-off (tip to 1e-12 m,
+    voltages to 1e-6 of the limit: a voltage a round-off from the limit may clip on one side
+    only)."""
     cfg = config.load(None, CASES[case])
     fast = simulate(cfg, "composite", "mujoco")
-    monkeypatch.setattr(_jit, "step_range", None)
-    slow = simulate(cfg, "composite", "mujoco")
-    assert fast.stable == slow.stable and len(fast.t_s) == len(slow.t_s)
-    np.testing.assert_allclose(fast.tip_deflection_m, slow.tip_deflection_m, rtol=0, atol=1e-12)
-    np.testing.assert_allclose(fast.hub_torque_nm, slow.hub_torque_nm, rtol=0, atol=1e-9)
-    np.testing.assert_allclose(fast.voltage_v, slow.voltage_v, rtol=0,
+    slow = {k: interpreted[f"{case}/{k}"] for k in
+            ("tip_deflection_m", "hub_torque_nm", "voltage_v", "kinetic_j")}
+    assert len(fast.t_s) == len(slow["tip_deflection_m"])
+    np.testing.assert_allclose(fast.tip_deflection_m, slow["tip_deflection_m"], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(fast.hub_torque_nm, slow["hub_torque_nm"], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(fast.voltage_v, slow["voltage_v"], rtol=0,
                                atol=1e-6 * cfg.pzt.max_voltage_v)
+    np.testing.assert_allclose(fast.kinetic_j, slow["kinetic_j"], rtol=1e-12, atol=1e-15)
     if case == "saturating":
         assert np.abs(fast.voltage_v).max() == pytest.approx(cfg.pzt.max_voltage_v)
+
+
+def test_the_experiment_loop_and_the_viewer_step_like_the_run():
+    """The sampled experiment path (one step per call, controls set in between) and
+    ``step_once`` (the viewer) use the run's step: with the sampled loop's zero-gain law and no
+    sensing in between, and with step_once under the composite law, both reproduce ``run``."""
+    cfg = config.load(None, ["maneuver.rise_time_s=0.5", "sim.duration_s=0.6"])
+    law = PztFeedback.from_config(cfg, "composite")
+    profile = maneuver.build(cfg)
+    ref = mj_sim.run(cfg, law, profile)
+
+    class Passive:  # a sampled loop that only applies the hub reference and no voltage
+        internal_law = PztFeedback("hub", np.zeros(law.n_patches), np.zeros(law.n_patches),
+                                   law.v_max)
+
+        def attach(self, *a):
+            pass
+
+        def control(self, t, data):
+            return float(profile.angle(t)), np.zeros(law.n_patches)
+
+        def series(self):
+            return {}
+
+    hub = mj_sim.run(cfg, Passive.internal_law, profile)
+    sampled = mj_sim.run(cfg, law, profile, sampled=Passive())
+    # (the hook evaluates the profile one instant at a time, the run all at once: round-off)
+    np.testing.assert_allclose(sampled.tip_deflection_m, hub.tip_deflection_m, rtol=0, atol=1e-14)
+    model, data, sig, ex = mj_sim.prepare(cfg, law)
+    for _ in range(len(ref.t_s) - 1):
+        mj_sim.step_once(model, data, sig, ex, law, profile)
+    tip = mj_sim.planar_tip_deflection(ex["info"].params.nodes_m, data.qpos[sig.hinge_qpos])
+    assert abs(tip - ref.tip_deflection_m[-1]) < 1e-12
+    assert abs(ref.tip_deflection_m[-1] - hub.tip_deflection_m[-1]) > 1e-6  # the law acts
 
 
 def test_planar_tip_deflection_is_the_last_node():

@@ -10,7 +10,7 @@ As ``flexsim simulate``, ``--controller L`` without ``--config`` runs the thesis
 (the tip patch). Whenever the law changes, the linearised slewing system is checked
 (:func:`flexsim.fe.slewing.slewing_eigenvalues`) and a law that destabilises the link on this
 layout (L-type on the three default patches) is named on stderr; a run that diverges is
-restarted with a message. ``--seconds S`` closes the viewer after S simulated seconds.
+restarted with a message. ``--seconds S`` closes the viewer after S simulated seconds in all (restarts included).
 """
 
 from __future__ import annotations
@@ -40,7 +40,8 @@ def add_arguments(p) -> None:
     p.add_argument("--rerun-url", metavar="URL", help="connect to this Rerun viewer (gRPC URL) "
                    "instead of spawning one")
     p.add_argument("--seconds", type=float, metavar="S",
-                   help="close the viewer after S simulated seconds (default: when closed)")
+                   help="close the viewer after S simulated seconds in all, restarts included "
+                        "(default: when closed)")
 
 
 def has_display(env=None) -> bool:
@@ -81,23 +82,28 @@ def run(args) -> int:
     l_part = mj_sim.LPart(model, sig, ex, law)
     print(f"flexsim view: F9 next controller, F10 restart; slew of {cfg.maneuver.angle_deg:g} deg "
           f"over {cfg.maneuver.rise_time_s:g} s", file=sys.stderr)
+    # One step before the window opens loads the compiled step (Numba's cache: about a second),
+    # so the first frames neither stall nor swallow key presses; the run restarts from rest.
+    mj_sim.step_once(model, data, sig, ex, law, profile, l_part)
+    mujoco.mj_resetData(model, data)
     with mujoco.viewer.launch_passive(model, data, key_callback=on_key,
                                       show_right_ui=False) as viewer:
         _top_view(viewer, cfg)
         t0 = time.perf_counter()
         last_live = -1.0
+        earlier = 0.0  # simulated seconds of the runs before the last restart
         while viewer.is_running():
             if state["rebuild"]:
                 law = PztFeedback.from_config(cfg, state["controller"])
-                for i, aid in enumerate(sig.pzt_actuator_ids):
-                    model.actuator_biasprm[aid, 2] = -float(law.k_A[i]) / ex["c"]
-                l_part = mj_sim.LPart(model, sig, ex, law)
+                l_part = mj_sim.wire_law(model, sig, ex, law)
                 state["rebuild"] = False
                 print(f"flexsim view: controller {state['controller']}{_stability_note(cfg, law)}",
                       file=sys.stderr)
             if state["restart"]:
+                earlier += data.time
                 mujoco.mj_resetData(model, data)
                 t0 = time.perf_counter()
+                last_live = -1.0
                 state["restart"] = False
             while data.time < time.perf_counter() - t0:
                 mj_sim.step_once(model, data, sig, ex, law, profile, l_part)
@@ -109,7 +115,7 @@ def run(args) -> int:
                 log_live(rec, data.time, _nodes(ex, data, sig), data.qpos[ex["hub_qpos"]])
                 last_live = data.time
             viewer.sync()
-            if args.seconds is not None and data.time >= args.seconds:
+            if args.seconds is not None and earlier + data.time >= args.seconds:
                 # Closing the passive viewer from code can crash or hang in GLFW's teardown
                 # (google-deepmind/mujoco#790; seen here under Xvfb): report, flush, and leave
                 # without tearing the window down. Closing the window by hand is unaffected.
