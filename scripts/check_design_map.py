@@ -1,16 +1,14 @@
 """Check the compiled design map against the NumPy implementations on the full default map.
 
-    .venv/bin/python scripts/check_design_map.py [--reference eigvals|today|both] [--grid N]
+    .venv/bin/python scripts/check_design_map.py [--grid N]
 
-References:
+The reference: every grid point by batched ``numpy.linalg.eigvals`` + overlap tracking
+(:func:`flexsim.analysis.design.maps.tracked_modes`, the product's own fallback), one position
+at a time (about 75 s on one core). (When the kernel landed it was also checked against the
+NumPy Newton map it replaced, commit 01809ae; that code imports the old flat module layout and
+no longer loads in this tree, so the check was dropped with the re-tree.)
 
-- ``eigvals``: every grid point by batched ``numpy.linalg.eigvals`` + overlap tracking
-  (:func:`flexsim.analysis.design.maps.tracked_modes`, the product's own fallback), one position at a time
-  (about 75 s on one core);
-- ``today``: the NumPy implementation this kernel replaced (vectorised Newton from the previous
-  position, eigvals where not accepted), loaded from git at commit ``TODAY`` (about 22 s).
-
-Passes when, against each reference: the eigenvalues agree within 1e-8 relative, the overdamped
+Passes when: the eigenvalues agree within 1e-8 relative, the overdamped
 flags, the stable mask (3.3) and the feasible masks at chatter tolerance 0 and the report's 5 %
 are identical, and the best gains per position and mode (``report.position_entries``,
 ``report.best_per_mode``) are the same grid points. Exit status 1 otherwise.
@@ -19,11 +17,8 @@ are identical, and the best gains per position and mode (``report.position_entri
 from __future__ import annotations
 
 import argparse
-import importlib.util
-import subprocess
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 from threadpoolctl import threadpool_limits
@@ -32,20 +27,7 @@ from flexsim import config
 from flexsim import fe
 from flexsim.analysis.design import maps, report
 
-TODAY = "01809ae"   # the last commit with the NumPy Newton map
 RTOL = 1e-8
-ROOT = Path(__file__).resolve().parents[1]
-
-
-def _today_module():
-    src = subprocess.run(["git", "-C", str(ROOT), "show", f"{TODAY}:flexsim/design/maps.py"],
-                         check=True, capture_output=True, text=True).stdout
-    spec = importlib.util.spec_from_loader("flexsim.design._maps_today", loader=None)
-    mod = importlib.util.module_from_spec(spec)
-    mod.__package__ = "flexsim.design"
-    sys.modules[spec.name] = mod
-    exec(compile(src, f"{TODAY}:flexsim/design/maps.py", "exec"), mod.__dict__)
-    return mod
 
 
 def _eigvals_map(cfg, dm: maps.DesignMap) -> maps.DesignMap:
@@ -109,7 +91,6 @@ def compare(got: maps.DesignMap, ref: maps.DesignMap, name: str) -> bool:
 
 def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--reference", choices=("eigvals", "today", "both"), default="both")
     p.add_argument("--grid", type=int, default=101)
     args = p.parse_args()
     cfg = config.defaults()
@@ -118,18 +99,10 @@ def main() -> int:
     print(f"compiled map: {len(dm.positions_m)} positions x {args.grid}^2 gains x "
           f"{dm.n_modes} modes in {time.perf_counter() - t0:.1f} s (compile or cache load "
           f"included), eigvals share {100 * dm.eig_fraction:.2f} %")
-    ok = True
-    if args.reference in ("eigvals", "both"):
-        t0 = time.perf_counter()
-        ref = _eigvals_map(cfg, dm)
-        print(f"eigvals reference in {time.perf_counter() - t0:.1f} s")
-        ok &= compare(dm, ref, "batched eigvals at every point")
-    if args.reference in ("today", "both"):
-        t0 = time.perf_counter()
-        old = _today_module().design_map(cfg, grid=args.grid, progress=False)
-        print(f"NumPy map of {TODAY} in {time.perf_counter() - t0:.1f} s "
-              f"(eigvals share {100 * old.eig_fraction:.2f} %)")
-        ok &= compare(dm, old, f"the NumPy map of {TODAY}")
+    t0 = time.perf_counter()
+    ref = _eigvals_map(cfg, dm)
+    print(f"eigvals reference in {time.perf_counter() - t0:.1f} s")
+    ok = compare(dm, ref, "batched eigvals at every point")
     print("RESULT:", "PASS" if ok else "FAIL")
     return 0 if ok else 1
 

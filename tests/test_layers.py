@@ -119,6 +119,74 @@ def cycles(g: dict[str, set[str]]) -> list[list[str]]:
     return found
 
 
+def _top_level_names(tree: ast.Module) -> set[str]:
+    """Names a module defines at its top level (also inside top-level if/try blocks)."""
+    names, todo = set(), list(tree.body)
+    while todo:
+        node = todo.pop()
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+            names.add(node.name)
+        elif isinstance(node, (ast.Assign, ast.AnnAssign, ast.AugAssign)):
+            targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+            for t in targets:
+                names.update(n.id for n in ast.walk(t) if isinstance(n, ast.Name))
+        elif isinstance(node, (ast.Import, ast.ImportFrom)):
+            names.update((a.asname or a.name).split(".")[0] for a in node.names)
+        elif isinstance(node, (ast.If, ast.Try, ast.With)):
+            todo.extend(node.body + getattr(node, "orelse", []) + getattr(node, "finalbody", [])
+                        + [s for h in getattr(node, "handlers", []) for s in h.body])
+    return names
+
+
+def unresolved(root: Path = ROOT) -> list[str]:
+    """Every import of a flexsim or controllers name, in the package, scripts/ and tests/, that
+    names no module and no top-level name of its module (a moved or deleted module: the import
+    graph above would silently drop it)."""
+    files = sorted((root / "flexsim").rglob("*.py")) + sorted((root / "controllers").rglob("*.py"))
+    mods = {module_name(f, root): f for f in files}
+    names: dict[str, set[str]] = {}
+
+    def defines(mod: str, name: str) -> bool:
+        if mod not in names:
+            names[mod] = _top_level_names(ast.parse(mods[mod].read_text()))
+        return f"{mod}.{name}" in mods or name in names[mod]
+
+    bad = []
+    others = sorted((root / "scripts").rglob("*.py")) + sorted((root / "tests").rglob("*.py"))
+    for f in files + others:
+        mod = module_name(f, root) if f in files else None
+        package = None if mod is None else (mod if f.name == "__init__.py"
+                                            else mod.rpartition(".")[0])
+        for node in ast.walk(ast.parse(f.read_text())):
+            if isinstance(node, ast.Import):
+                for a in node.names:
+                    if a.name.split(".")[0] in ("flexsim", "controllers") and a.name not in mods:
+                        bad.append(f"{f.relative_to(root)}:{node.lineno}: no module {a.name}")
+            elif isinstance(node, ast.ImportFrom):
+                if node.level:
+                    if package is None:
+                        continue
+                    base = package.split(".")[: len(package.split(".")) - node.level + 1]
+                    stem = ".".join(base + ([node.module] if node.module else []))
+                else:
+                    stem = node.module or ""
+                if stem.split(".")[0] not in ("flexsim", "controllers"):
+                    continue
+                if stem not in mods:
+                    bad.append(f"{f.relative_to(root)}:{node.lineno}: no module {stem}")
+                    continue
+                for a in node.names:
+                    if a.name != "*" and not defines(stem, a.name):
+                        bad.append(f"{f.relative_to(root)}:{node.lineno}: {stem} has no {a.name}")
+    return bad
+
+
+def test_every_import_of_ours_resolves():
+    """No import in the package, the scripts or the tests names a module or a name that is not
+    there (a lazy import inside a function fails only when it runs)."""
+    assert unresolved() == []
+
+
 def test_every_module_has_a_layer():
     g = graph()
     unknown = [m for m in g if m not in TOP and layer_of(m) not in RANK]
@@ -149,6 +217,16 @@ def test_the_rule_catches_a_planted_upward_import(tmp_path):
     assert "flexsim.fe.model (fe) imports flexsim.run.simulate (run): an upward import" in bad
     assert "flexsim.link.section (link) imports matplotlib: only output/ may" in bad
     assert any("flexsim.fe.model" in c for c in cycles(g))   # run imports fe: now a circle
+    for sub in ("scripts", "tests"):
+        shutil.copytree(ROOT / sub, tmp_path / sub, ignore=shutil.ignore_patterns("__pycache__"))
+    script = tmp_path / "scripts" / "bench.py"
+    script.write_text(script.read_text() + "\nfrom flexsim import eigen  # planted: moved\n")
+    run_init = tmp_path / "flexsim" / "run" / "__init__.py"
+    run_init.write_text(run_init.read_text() + "\nfrom .mujoco_sim import run  # planted\n")
+    missing = unresolved(tmp_path)
+    assert any(m.startswith("scripts/bench.py:") and m.endswith("flexsim has no eigen")
+               for m in missing), missing
+    assert any(m.endswith("no module flexsim.run.mujoco_sim") for m in missing), missing
 
 
 @pytest.mark.parametrize("layer", sorted(NO_ENGINES))

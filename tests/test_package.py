@@ -25,6 +25,17 @@ def wheel(tmp_path_factory):
     return path
 
 
+def _run_unpacked(wheel, tmp_path, code: str) -> str:
+    """Run ``code`` with the wheel unpacked alone on sys.path, away from the repository;
+    returns its stdout (asserting exit 0)."""
+    site = tmp_path / "site"
+    zipfile.ZipFile(wheel).extractall(site)
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       cwd=tmp_path, env={"PYTHONPATH": str(site), "PATH": ""}, timeout=120)
+    assert r.returncode == 0, r.stderr
+    return r.stdout
+
+
 def test_wheel_holds_the_defaults_and_every_preset(wheel):
     names = set(zipfile.ZipFile(wheel).namelist())
     assert "flexsim/config/defaults.toml" in names
@@ -37,29 +48,21 @@ def test_wheel_holds_the_defaults_and_every_preset(wheel):
 def test_installed_wheel_runs_the_l_preset_outside_the_repository(wheel, tmp_path):
     """The wheel unpacked alone on sys.path (no repository beside it) loads the L-type preset
     by name, as `flexsim simulate --controller L` does."""
-    site = tmp_path / "site"
-    zipfile.ZipFile(wheel).extractall(site)
-    code = ("import flexsim.config as c; import pathlib; "
-            "assert 'site' in pathlib.Path(c.__file__).parts, c.__file__; "
-            "cfg = c.load('ltype_tip'); print(len(cfg.patches), cfg.patches[0].start_m)")
-    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                       cwd=tmp_path, env={"PYTHONPATH": str(site), "PATH": ""}, timeout=60)
-    assert r.returncode == 0, r.stderr
-    assert r.stdout.split() == ["1", "0.95"]
+    out = _run_unpacked(wheel, tmp_path, (
+        "import flexsim.config as c; import pathlib; "
+        "assert 'site' in pathlib.Path(c.__file__).parts, c.__file__; "
+        "cfg = c.load('ltype_tip'); print(len(cfg.patches), cfg.patches[0].start_m)"))
+    assert out.split() == ["1", "0.95"]
 
 
 def test_installed_wheel_reads_a_presets_table_beside_it(wheel, tmp_path):
     """A preset's relative ``maneuver.file`` is read from the preset's own folder (package data),
     so the Kane spin-up's table loads from the unpacked wheel, whatever the working directory."""
-    site = tmp_path / "site"
-    zipfile.ZipFile(wheel).extractall(site)
-    code = ("import flexsim.config as c; from flexsim.run import maneuver; "
-            "cfg = c.load('kane_spinup'); p = maneuver.build(cfg); "
-            "assert 'site' in cfg.maneuver.file, cfg.maneuver.file; print(float(p.rate(20.0)))")
-    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                       cwd=tmp_path, env={"PYTHONPATH": str(site), "PATH": ""}, timeout=120)
-    assert r.returncode == 0, r.stderr
-    assert abs(float(r.stdout) - 6.0) < 1e-6
+    out = _run_unpacked(wheel, tmp_path, (
+        "import flexsim.config as c; from flexsim.run import maneuver; "
+        "cfg = c.load('kane_spinup'); p = maneuver.build(cfg); "
+        "assert 'site' in cfg.maneuver.file, cfg.maneuver.file; print(float(p.rate(20.0)))"))
+    assert abs(float(out) - 6.0) < 1e-6
 
 
 def test_a_relative_table_in_a_user_file_is_read_beside_that_file(tmp_path, monkeypatch):

@@ -65,6 +65,21 @@ def _div(u, v):
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
+def _g_from_sums(xr, xi, tr, ti, sr, si, k, w2, r, eps):
+    """g_k and g_k' at x = xr + i xi from the sums over j != k: T = sum r_j / D_j (tr, ti) and
+    sum r_j / D_j^2 (sr, si). The one copy of the formula both Newton kernels use."""
+    x = complex(xr, xi)
+    x2 = x * x
+    T = complex(tr, ti)
+    dT = -2.0 * x * complex(sr, si)
+    Dk = x2 + w2[k]
+    h = 1.0 + eps * x + x * T
+    g = Dk * h + x * r[k]
+    dg = 2.0 * x * h + Dk * (eps + T + x * dT) + r[k]
+    return g, dg
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
 def _newton_ratio(xr, xi, k, w2, r, eps):
     """g_k / g_k' at x = xr + i xi (complex), g_k = D_k f with D_j = x^2 + omega_j^2, and
     P / P' (P = prod_j D_j f, the characteristic polynomial over eps) from the same sums."""
@@ -90,13 +105,7 @@ def _newton_ratio(xr, xi, k, w2, r, eps):
         si += r[j] * (2.0 * ir * ii)
         pr += 2.0 * (xr * ir - xi * ii)
         pi += 2.0 * (xr * ii + xi * ir)
-    x = complex(xr, xi)
-    T = complex(tr, ti)
-    dT = -2.0 * x * complex(sr, si)
-    Dk = complex(x2r + w2[k], x2i)
-    h = 1.0 + eps * x + x * T
-    g = Dk * h + x * r[k]
-    dg = 2.0 * x * h + Dk * (eps + T + x * dT) + r[k]
+    g, dg = _g_from_sums(xr, xi, tr, ti, sr, si, k, w2, r, eps)
     return g, dg, complex(pr, pi)
 
 
@@ -122,14 +131,7 @@ def _g(xr, xi, k, w2, r, eps):
         ti += rj * ii
         sr += rj * (ir * ir - ii * ii)
         si += rj * (2.0 * ir * ii)
-    x = complex(xr, xi)
-    T = complex(tr, ti)
-    dT = -2.0 * x * complex(sr, si)
-    Dk = complex(x2r + w2[k], x2i)
-    h = 1.0 + eps * x + x * T
-    g = Dk * h + x * r[k]
-    dg = 2.0 * x * h + Dk * (eps + T + x * dT) + r[k]
-    return g, dg
+    return _g_from_sums(xr, xi, tr, ti, sr, si, k, w2, r, eps)
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
