@@ -1,10 +1,12 @@
-"""PZT velocity feedback: L-type (2.45), A-type (2.43) and composite (2.47), saturated.
+"""PZT velocity feedback: L-type (2.45), A-type (2.43), composite (2.47), saturated, and the
+composite law made dissipative.
 
 Per patch i: ``V_i = sat(-k_L,i l_i - k_A,i a_i)`` with ``sat`` clipping to +-max_voltage_v, where
 ``a_i`` is the relative rotation rate of the patch ends (rad/s) and ``l_i`` their relative
 transverse velocity in the hub frame (m/s). The four controllers of Chapter 4 differ only in which
 gains of the configuration they keep: ``hub`` none (hub PD alone), ``L`` only k_L, ``A`` only k_A,
-``composite`` both.
+``composite`` both. ``dissipative`` keeps both gains and clips the composite demand to the
+voltages that take energy out of the link (:meth:`PztFeedback.bounds`).
 """
 
 from __future__ import annotations
@@ -15,17 +17,19 @@ import numpy as np
 
 from .base import Signals
 
-CONTROLLERS = ("hub", "L", "A", "composite")
+CONTROLLERS = ("hub", "L", "A", "composite", "dissipative")
 
 
 @dataclass(frozen=True)
 class PztFeedback:
-    """Gains ``k_L`` (p,) in V s/m and ``k_A`` (p,) in V s/rad; saturation at ``v_max`` volts."""
+    """Gains ``k_L`` (p,) in V s/m and ``k_A`` (p,) in V s/rad; saturation at ``v_max`` volts;
+    ``dissipative``: each voltage is kept to the sign that takes energy out (:meth:`bounds`)."""
 
     name: str
     k_L: np.ndarray
     k_A: np.ndarray
     v_max: float
+    dissipative: bool = False
 
     @property
     def n_patches(self) -> int:
@@ -35,9 +39,33 @@ class PztFeedback:
         """Unsaturated voltages (p,), V."""
         return -self.k_L * np.asarray(s.l_m_s, float) - self.k_A * np.asarray(s.a_rad_s, float)
 
+    def bounds(self, a_rad_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Per patch the interval ``[lo, hi]`` (p,), (p,) the applied voltage is clipped to:
+        +-v_max; for the ``dissipative`` law only its half with ``V_i a_i <= 0``: [-v_max, 0]
+        where a_i > 0, [0, v_max] where a_i < 0, all of it where a_i = 0.
+
+        Why that bounds the energy. With the errata's dissipative sign a patch pair does the
+        work ``c V_i a_i`` on the link (c > 0, the moment constant; A-type feedback
+        ``V_i = -k_A a_i`` gives ``-c k_A a_i^2``, the second term of (2.44)), so once the slew
+        has ended (theta_d constant) the Lyapunov function (2.36) changes at
+        ``dV/dt = -k_v theta'^2 + sum_i c V_i a_i`` (minus the structural damping's dissipation).
+        Every voltage in these intervals has ``c V_i a_i <= 0``, so ``dV/dt <= -k_v theta'^2 <= 0``
+        for any gains and any saturation. Clipping to an interval is the nearest point of it, so
+        the law is as close to the composite demand as the bound allows and equals the composite
+        law wherever that voltage is itself dissipative and unclipped."""
+        a = np.asarray(a_rad_s, float)
+        lo = np.full(a.shape, -float(self.v_max))
+        hi = np.full(a.shape, float(self.v_max))
+        if self.dissipative:
+            lo[a < 0.0] = 0.0
+            hi[a > 0.0] = 0.0
+        return lo, hi
+
     def output(self, s: Signals) -> np.ndarray:
-        """Applied voltages (p,), V: the demand clipped to +-v_max."""
-        return np.clip(self.demand(s), -self.v_max, self.v_max)
+        """Applied voltages (p,), V: the demand clipped to :meth:`bounds` (+-v_max, and for the
+        dissipative law the energy-removing sign)."""
+        lo, hi = self.bounds(s.a_rad_s)
+        return np.clip(self.demand(s), lo, hi)
 
     def l_part(self, l_m_s: np.ndarray) -> np.ndarray:
         """The L-type part alone, ``-k_L l`` (p,), V, unsaturated (a model that treats the A part
@@ -55,4 +83,5 @@ class PztFeedback:
             k_L = np.zeros_like(k_L)
         if controller in ("hub", "L"):
             k_A = np.zeros_like(k_A)
-        return cls(controller, k_L, k_A, float(cfg.pzt.max_voltage_v))
+        return cls(controller, k_L, k_A, float(cfg.pzt.max_voltage_v),
+                   dissipative=controller == "dissipative")

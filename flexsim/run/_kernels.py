@@ -9,7 +9,8 @@ helpers that each caller can also use alone:
   prescribed mode the hub's angle, rate and drive);
 - :func:`l_correction`: the backward-Euler L-type part applied after ``mj_step``
   (:class:`flexsim.run.mujoco_run.LPart` holds its matrices; the module docstring of
-  :mod:`flexsim.run.mujoco_run` derives it);
+  :mod:`flexsim.run.mujoco_run` derives it), with the voltage interval of
+  :func:`dissipative_bounds` for the dissipative law;
 - :func:`step_range`: steps ``n0 .. n1-1``: reference, log, ``mj_step``, L part, log.
 
 At the default step the Python loop this replaced spent more time around ``mj_step`` (the hub
@@ -102,10 +103,11 @@ def set_reference(n, prescribed, th_d, th_d1, th_d2, arm, hub_q, hub_dof, hub_ac
 
 
 @_compile
-def l_correction(qvel, qpos, force, pz, s_full, gain, h_gain, dof_q, v_max, v_l):
-    """The L-type part after one ``mj_step``: ``V_L = -S qvel``; where ``V_A + V_L`` leaves
-    +-v_max (V_A: the PZT actuator forces MuJoCo just applied, ``force[pz]``) the sum is clipped;
-    then ``qvel += G V_L`` and ``qpos += h G V_L``. Writes V_L into ``v_l`` (p,)."""
+def l_correction(qvel, qpos, force, pz, s_full, gain, h_gain, dof_q, lo, hi, v_l):
+    """The L-type part after one ``mj_step``: ``V_L = -S qvel``; where ``V_A + V_L`` leaves its
+    interval ``[lo_i, hi_i]`` (+-v_max, or the dissipative law's half of it; V_A: the PZT actuator
+    forces MuJoCo just applied, ``force[pz]``) the sum is clipped to it; then ``qvel += G V_L``
+    and ``qpos += h G V_L``. Writes V_L into ``v_l`` (p,)."""
     p = len(pz)
     nv = len(qvel)
     clip = False
@@ -115,12 +117,12 @@ def l_correction(qvel, qpos, force, pz, s_full, gain, h_gain, dof_q, v_max, v_l)
             acc += s_full[i, j] * qvel[j]
         v_l[i] = -acc
         total = force[pz[i]] - acc
-        if total > v_max or total < -v_max:
+        if total > hi[i] or total < lo[i]:
             clip = True
     if clip:
         for i in range(p):
             v_a = force[pz[i]]
-            v_l[i] = min(max(v_a + v_l[i], -v_max), v_max) - v_a
+            v_l[i] = min(max(v_a + v_l[i], lo[i]), hi[i]) - v_a
     for j in range(nv):
         dv = 0.0
         dq = 0.0
@@ -132,15 +134,33 @@ def l_correction(qvel, qpos, force, pz, s_full, gain, h_gain, dof_q, v_max, v_l)
 
 
 @_compile
+def dissipative_bounds(qvel, tendon_w, v_max, lo, hi):
+    """The dissipative law's voltage interval per patch (:meth:`controllers.PztFeedback.bounds`)
+    at the state ``qvel``: a_i = W_i qvel; [-v_max, 0] where a_i > 0, [0, v_max] where
+    a_i < 0, +-v_max where a_i = 0. Writes ``lo`` and ``hi`` (p,)."""
+    for i in range(tendon_w.shape[0]):
+        a = 0.0
+        for j in range(len(qvel)):
+            a += tendon_w[i, j] * qvel[j]
+        lo[i] = 0.0 if a < 0.0 else -v_max
+        hi[i] = 0.0 if a > 0.0 else v_max
+
+
+@_compile
 def step_range(m_addr, d_addr, n0, n1, external, prescribed, th_d, th_d1, th_d2, arm, hub_q,
                hub_dof, hub_act, qpos, qvel, ctrl, qfrc, force, qacc, log_qpos, log_qvel,
-               log_force, log_vl, log_qacc, s_full, gain, h_gain, dof_q, pz, v_max, use_l, log):
+               log_force, log_vl, log_qacc, s_full, gain, h_gain, dof_q, pz, v_max, dissip,
+               tendon_w, use_l, log):
     """Steps ``n0 .. n1-1`` of a run (the arguments after ``n1``:
     :func:`flexsim.run.mujoco_run.kernel_args`; those from ``prescribed`` to ``qfrc`` are
     :func:`set_reference`'s). ``external``: the caller has set the step's reference and
-    controls itself (the sampled experiment loop, one step per call)."""
+    controls itself (the sampled experiment loop, one step per call). ``dissip``: the voltage
+    interval of each step is the dissipative law's at the step's start (``tendon_w``: the A
+    signal's coefficients, :func:`dissipative_bounds`), so the logged ``V_i a_i <= 0``."""
     p = len(pz)
     v_l = np.zeros(max(p, 1))
+    lo = np.full(max(p, 1), -v_max)
+    hi = np.full(max(p, 1), v_max)
     for n in range(n0, n1):
         if not external:
             set_reference(n, prescribed, th_d, th_d1, th_d2, arm, hub_q, hub_dof, hub_act, qpos,
@@ -148,11 +168,13 @@ def step_range(m_addr, d_addr, n0, n1, external, prescribed, th_d, th_d1, th_d2,
         if log:
             log_qpos[n, :] = qpos
             log_qvel[n, :] = qvel
+        if dissip:
+            dissipative_bounds(qvel, tendon_w, v_max, lo, hi)
         _mj_step(m_addr, d_addr)
         if log:
             log_force[n, :] = force
         if use_l:
-            l_correction(qvel, qpos, force, pz, s_full, gain, h_gain, dof_q, v_max, v_l)
+            l_correction(qvel, qpos, force, pz, s_full, gain, h_gain, dof_q, lo, hi, v_l)
             if log:
                 log_vl[n, :] = v_l[:p]
         if prescribed and log:

@@ -21,6 +21,8 @@ discretisation ``x+ = Phi x + Gamma_a f_n + Gamma_1 f_{n+1}`` for ``f`` linear o
 stiff (no explicit-update chatter). ``f`` holds the reference ``k_p theta_d`` (exact at both
 ends), the saturated channels' voltage (held at +-V_max over the step: a saturated channel leaves
 the damping matrix; one exponential per saturation pattern, cached) and the nonlinear terms.
+The dissipative law clips a channel whose demand would put energy in to 0 V the same way (held
+over the step, out of the damping matrix), so its logged power ``c V a`` is never positive.
 In ``prescribed`` mode the hub row is dropped and theta, theta', theta'' come from the profile.
 
 Rotating-frame term, implicit. ``theta'^2 Ms eta`` is stiffness-sized (Kane's 10 m link at
@@ -86,6 +88,7 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
     kp, kv = cfg.hub.kp_nm_per_rad, cfg.hub.kv_nms_per_rad
     prescribed = cfg.maneuver.mode == "prescribed"
     k_L, k_A, vmax = np.asarray(law.k_L, float), np.asarray(law.k_A, float), law.v_max
+    dissipative = bool(getattr(law, "dissipative", False))
 
     nq = m if prescribed else m + 1
     Mq, Kq = system_matrices(md, cfg, prescribed)
@@ -131,11 +134,13 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
             thd, thdd = th_d1[n], th_d2[n]
         else:
             thd = qd[m]
-        demand = -k_L * (md.l @ etad) - k_A * (md.b @ etad)
+        a_now = md.b @ etad
+        demand = -k_L * (md.l @ etad) - k_A * a_now
+        lo, hi = law.bounds(a_now) if dissipative else (-vmax, vmax)
         sat = None
-        if p and np.abs(demand).max() > vmax:
-            volt = np.clip(demand, -vmax, vmax)
-            active = np.abs(demand) <= vmax
+        if p and (np.any(demand > hi) or np.any(demand < lo)):
+            volt = np.clip(demand, lo, hi)
+            active = (demand >= lo) & (demand <= hi)
             sat = np.zeros(nq)
             sat[:m] = md.c * md.b.T @ np.where(active, 0.0, volt)
         else:

@@ -294,7 +294,7 @@ def kernel_args(data, sig, ex, l_part: "LPart", prescribed: bool, reference, log
             int(ex["hub_qpos"]), int(ex["hub_dof"]), int(sig.hub_actuator_id), data.qpos,
             data.qvel, data.ctrl, data.qfrc_applied, data.actuator_force, data.qacc, *logs,
             l_part.s_full, l_part.gain, l_part.h_gain, l_part.dof_q, l_part.pz, l_part.v_max,
-            bool(use_l), bool(log))
+            l_part.dissipative, l_part.tendon_w, bool(use_l), bool(log))
 
 
 def omega_max(model) -> float:
@@ -379,11 +379,11 @@ def wire_law(model, sig, ex, law) -> "LPart":
 
 class LPart:
     """The matrices of the backward-Euler L-type part applied after each ``mj_step`` (module
-    docstring), for :func:`flexsim.run._kernels.l_correction`, the one copy of it.
-
-    ``l_part(data, v_a)`` takes the A-part voltages MuJoCo just applied (p,), corrects
-    ``data.qvel`` and ``data.qpos`` and returns the L-part voltages V_L (p,) with the sum
-    ``v_a + V_L`` clipped to +-v_max."""
+    docstring), for :func:`flexsim.run._kernels.l_correction`, the one copy of it; with the
+    dissipative law (``dissipative``) also the A signal's coefficients ``tendon_w`` (p, nv),
+    whose sign at each step's start sets the voltage interval
+    (:func:`flexsim.run._kernels.dissipative_bounds`). ``active``: the step needs the
+    correction (an L part, or the dissipative clip)."""
 
     def __init__(self, model, sig, ex, law):
         k_L = np.asarray(law.k_L, float)
@@ -398,15 +398,9 @@ class LPart:
         self.dof_q = np.asarray(ex["dof_q"], np.int64)
         self.pz = np.asarray(sig.pzt_actuator_ids, np.int64)
         self.v_max = float(law.v_max)
-        self.active = bool(np.any(k_L != 0.0))
-
-    def __call__(self, data, v_a: np.ndarray) -> np.ndarray:
-        force = np.array(data.actuator_force)
-        force[self.pz] = v_a
-        v_l = np.zeros(max(len(self.pz), 1))
-        _kernels.l_correction(data.qvel, data.qpos, force, self.pz, self.s_full, self.gain,
-                              self.h_gain, self.dof_q, self.v_max, v_l)
-        return v_l[:len(self.pz)]
+        self.dissipative = bool(getattr(law, "dissipative", False)) and p > 0
+        self.tendon_w = np.ascontiguousarray(ex["tendon_w"], float)
+        self.active = bool(np.any(k_L != 0.0)) or self.dissipative
 
 
 def step_once(model, data, sig, ex, law, profile, l_part: LPart | None = None) -> None:

@@ -90,3 +90,35 @@ def test_a_type_feedback_never_destabilises_the_clamped_beam(start_mm, k_A):
     lam = scipy.linalg.eig(K2, K1, right=False)
     lam = lam[np.isfinite(lam)]
     assert np.all(lam.real <= 1e-7 * np.abs(lam) + 1e-12)
+
+
+_vec = st.lists(st.floats(-1e3, 1e3), min_size=3, max_size=3).map(np.array)
+_gains = st.lists(st.floats(0.0, 1e4), min_size=3, max_size=3).map(np.array)
+
+
+@settings(max_examples=300, deadline=None)
+@given(a=_vec, l=_vec, k_L=_gains, k_A=_gains, vmax=st.floats(1e-3, 1e3))
+def test_dissipative_law_never_injects_and_is_the_nearest_such_voltage(a, l, k_L, k_A, vmax):
+    """The dissipative law (PztFeedback.bounds): V_i a_i <= 0 and |V_i| <= v_max for any gains
+    and signals; it is the composite voltage wherever that is dissipative and unclipped, and
+    otherwise the nearest voltage of the allowed interval (checked against a fine scan of it)."""
+    s = Signals(a_rad_s=a, l_m_s=l)
+    law = PztFeedback("dissipative", k_L, k_A, vmax, dissipative=True)
+    comp = PztFeedback("composite", k_L, k_A, vmax)
+    v, d = law.output(s), comp.demand(s)
+    assert np.all(np.sign(v) * np.sign(a) <= 0.0) and np.all(np.abs(v) <= vmax)
+    free = (np.sign(d) * np.sign(a) <= 0.0) & (np.abs(d) <= vmax)  # signs: d a may underflow
+    np.testing.assert_array_equal(v[free], comp.output(s)[free])
+    lo, hi = law.bounds(a)
+    for i in range(3):
+        scan = np.linspace(lo[i], hi[i], 2001)
+        assert abs(v[i] - d[i]) <= np.abs(scan - d[i]).min() + 1e-12 * max(1.0, abs(d[i]))
+
+
+def test_dissipative_law_from_config_keeps_both_gains():
+    cfg = config.load()
+    law = PztFeedback.from_config(cfg, "dissipative")
+    comp = PztFeedback.from_config(cfg, "composite")
+    assert law.dissipative and not comp.dissipative
+    np.testing.assert_array_equal(law.k_L, comp.k_L)
+    np.testing.assert_array_equal(law.k_A, comp.k_A)

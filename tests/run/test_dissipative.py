@@ -1,0 +1,63 @@
+"""The dissipative law on both models (issue 12): its logged electrical power into the link,
+``pzt_power_w``, is never positive beyond round-off, for random gains, patch layouts and
+slews, saturated or not; on the MuJoCo model it does at least as well as A-type on the thesis's
+slew and takes energy out after a fast slew where the composite law is held by the amplifier
+limit."""
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from flexsim import config
+from flexsim.run.simulate import simulate
+
+
+def _power_bound(r) -> float:
+    """Round-off scale of c V a: the largest |c V a| term of the run, times 1e-12."""
+    return 1e-12 * max(1.0, float(np.abs(r.pzt_power_w).max()))
+
+
+@settings(max_examples=6, deadline=None)
+@given(model=st.sampled_from(["mujoco", "fe"]),
+       starts_cm=st.lists(st.integers(2, 17).map(lambda k: 5 * k), min_size=1, max_size=3,
+                          unique=True),
+       k_L=st.floats(0.0, 2e3), k_A=st.floats(0.0, 2e3),
+       rise_s=st.floats(0.5, 4.0), angle_deg=st.floats(10.0, 90.0),
+       vmax=st.sampled_from([5.0, 50.0, 200.0]))
+def test_logged_power_is_never_positive(model, starts_cm, k_L, k_A, rise_s, angle_deg, vmax):
+    starts = sorted(starts_cm)
+    if any(b - a < 8 for a, b in zip(starts, starts[1:])):  # patches 7 cm long must not overlap
+        starts = [starts[0]]
+    sets = [f"maneuver.rise_time_s={rise_s}", f"maneuver.angle_deg={angle_deg}",
+            f"sim.duration_s={rise_s + 0.5}", f"pzt.max_voltage_v={vmax}",
+            "sim.timestep_s=0.0005",  # a patch at the root stiffens the chain: 1 ms is too long
+            "patches=[" + ", ".join(f"{{start_m = {c / 100}, k_L = {k_L}, k_A = {k_A}}}"
+                                     for c in starts) + "]"]
+    if model == "fe":
+        sets.append("sim.fe_modes=20")
+    r = simulate(config.load(None, sets), "dissipative", model)
+    assert r.pzt_power_w.max() <= _power_bound(r), r.message
+    assert np.all(np.abs(r.voltage_v) <= vmax * (1 + 1e-12))
+
+
+def test_dissipative_does_at_least_as_well_as_a_type_on_the_thesis_slew():
+    cfg = config.load()
+    a = simulate(cfg, "A", "mujoco")
+    d = simulate(cfg, "dissipative", "mujoco")
+    comp = simulate(cfg, "composite", "mujoco")
+    assert d.stable
+    assert d.metrics.tip_rms_after_slew_m < a.metrics.tip_rms_after_slew_m
+    # the composite law is not dissipative everywhere on this slew (it puts a little energy
+    # in at times: that is what the dissipative law removes)
+    assert comp.pzt_power_w.max() > 0.0 >= d.pzt_power_w.max() - _power_bound(d)
+
+
+def test_dissipative_takes_energy_out_after_a_fast_slew_on_mujoco():
+    """The issue's 2 s slew: the link's energy (kinetic + strain + hub spring) at the end is a
+    small fraction of what the slew left."""
+    cfg = config.load(None, ["maneuver.rise_time_s=2", "sim.duration_s=15"])
+    r = simulate(cfg, "dissipative", "mujoco")
+    e = r.kinetic_j + r.strain_j + r.hub_spring_j
+    after = r.t_s >= cfg.maneuver.rise_time_s
+    assert e[after][-1] < 0.05 * e[after][0]
+    assert r.pzt_power_w.max() <= _power_bound(r)
