@@ -26,6 +26,11 @@ DOC = ROOT / "docs" / "saturation.md"
 LAWS = ("hub", "A", "composite", "dissipative")
 FAST = ["maneuver.rise_time_s=2", "sim.duration_s=15"]
 FE_MODES = (10, 20, 40, 80)
+# Item 1's cases (composite law): (rise time s, angle deg); window = rise + 13 s.
+CONVERGENCE_CASES = ((1.0, 30.0), (2.0, 30.0), (4.0, 30.0), (8.0, 30.0), (2.0, 90.0))
+MUJOCO_STEPS = (1e-3, 5e-4, 2.5e-4, 1.25e-4)
+FE_SETTINGS = ((80, 1e-3), (40, 1e-3), (20, 1e-3), (20, 5e-4), (10, 1e-3))
+CONVERGED = 0.01  # a refinement that moves the tip trace by < 1 % of its peak (RMS) has converged
 
 
 @dataclass(frozen=True)
@@ -47,13 +52,34 @@ class Row:
 
 
 @dataclass(frozen=True)
+class Refinement:
+    """One run of the convergence study: ``case`` (rise time, angle), ``model`` and its
+    ``setting`` (MuJoCo: the step; FE: modes and step), the verdict, the post-slew RMS, and
+    ``diff_ref`` the RMS difference of its tip trace from the reference (the finest MuJoCo
+    step) as a share of the reference's peak |tip|."""
+
+    case: str
+    model: str
+    setting: str
+    stable: bool
+    rms_mm: float
+    diff_ref: float
+    message: str
+
+
+@dataclass(frozen=True)
 class SaturationStudy:
     """``rows``: every law on both models for the thesis's slew (``case="thesis"``) and the 2 s
     slew (``case="fast"``); ``fe_modes``: the dissipative law on the thesis's slew on the FE
-    model at each number of modes (``case="fe_modes=N"``)."""
+    model at each number of modes (``case="fe_modes=N"``); ``refinement``: the composite law
+    on item 1's cases at each MuJoCo step and FE setting, against the finest MuJoCo run;
+    ``mujoco_converged_s``: per case the largest MuJoCo step whose trace is within
+    :data:`CONVERGED` of the next finer one."""
 
     rows: tuple[Row, ...]
     fe_modes: tuple[Row, ...]
+    refinement: tuple[Refinement, ...]
+    mujoco_converged_s: tuple[tuple[str, float], ...]
     quick: bool
 
 
@@ -80,7 +106,60 @@ def run(quick: bool = False) -> SaturationStudy:
                 print(f"{case} {model} {law}", file=sys.stderr)
     modes = [_row(f"fe_modes={n}", "fe", "dissipative", short + [f"sim.fe_modes={n}"])
              for n in (FE_MODES[:2] if quick else FE_MODES)]
-    return SaturationStudy(tuple(rows), tuple(modes), quick)
+    refinement, converged = _refinement(quick)
+    return SaturationStudy(tuple(rows), tuple(modes), tuple(refinement), tuple(converged), quick)
+
+
+def _rms_diff(r, ref) -> float:
+    """RMS difference of r's tip trace from ref's (ref interpolated onto r's instants), over
+    ref's peak |tip|."""
+    tip_ref = np.interp(r.t_s, ref.t_s, ref.tip_deflection_m)
+    n = min(len(r.t_s), np.searchsorted(r.t_s, ref.t_s[-1], "right"))
+    d = r.tip_deflection_m[:n] - tip_ref[:n]
+    return float(np.sqrt(np.mean(d**2)) / np.abs(ref.tip_deflection_m).max())
+
+
+def _refinement(quick: bool):
+    cases = CONVERGENCE_CASES[1:2] if quick else CONVERGENCE_CASES
+    steps = MUJOCO_STEPS[:1] + MUJOCO_STEPS[-1:] if quick else MUJOCO_STEPS
+    fe_set = FE_SETTINGS[2:3] if quick else FE_SETTINGS
+    rows, converged = [], []
+    for rise, angle in cases:
+        case = f"{rise:g} s, {angle:g} deg"
+        sets = [f"maneuver.rise_time_s={rise}", f"maneuver.angle_deg={angle}",
+                f"sim.duration_s={rise + (2.0 if quick else 13.0)}"]
+        runs = {}
+        for h in steps:
+            runs[("mujoco", f"h = {h:g} s")] = simulate(
+                config.load(None, sets + [f"sim.timestep_s={h}"]), "composite", "mujoco")
+        for modes, h in fe_set:
+            runs[("fe", f"{modes} modes, h = {h:g} s")] = simulate(
+                config.load(None, sets + [f"sim.fe_modes={modes}", f"sim.timestep_s={h}"]),
+                "composite", "fe")
+        print(f"refinement {case}", file=sys.stderr)
+        ref = runs[("mujoco", f"h = {steps[-1]:g} s")]
+        mj = [runs[("mujoco", f"h = {h:g} s")] for h in steps]
+        ok = [h for h, a, b in zip(steps, mj, mj[1:]) if _rms_diff(a, b) < CONVERGED]
+        converged.append((case, max(ok) if ok else float("nan")))
+        for (model, setting), r in runs.items():
+            rms = r.metrics.tip_rms_after_slew_m
+            rows.append(Refinement(case, model, setting, bool(r.stable),
+                                   float("nan") if rms is None else 1e3 * rms,
+                                   _rms_diff(r, ref), r.message))
+    return rows, converged
+
+
+def _refinement_table(study) -> str:
+    out = ["| case | model | setting | verdict | post-slew RMS mm | trace diff / ref peak |",
+           "|---|---|---|---|---|---|"]
+    for r in study.refinement:
+        verdict = "stable" if r.stable else "NOT stable: " + r.message.split(":")[0]
+        out.append(f"| {r.case} | {r.model} | {r.setting} | {verdict} | {r.rms_mm:.2f} | "
+                   f"{100 * r.diff_ref:.2f} % |")
+    out.append("")
+    out.append("Largest MuJoCo step within 1 % (RMS of the trace, of its peak) of the next finer "
+               "one: " + "; ".join(f"{c}: {h:g} s" for c, h in study.mujoco_converged_s) + ".")
+    return "\n".join(out)
 
 
 def _table(rows) -> str:
@@ -95,7 +174,8 @@ def _table(rows) -> str:
 
 def write_doc(study: SaturationStudy) -> bool:
     return write(DOC, {"saturation-runs": _table(study.rows),
-                       "saturation-fe-modes": _table(study.fe_modes)})
+                       "saturation-fe-modes": _table(study.fe_modes),
+                       "saturation-refinement": _refinement_table(study)})
 
 
 def main(argv=None) -> int:
@@ -105,6 +185,7 @@ def main(argv=None) -> int:
     study = run(args.quick)
     if args.quick:
         print(_table(study.rows + study.fe_modes))
+        print(_refinement_table(study))
         return 0
     print(f"{DOC.relative_to(ROOT)}: {'updated' if write_doc(study) else 'unchanged'}")
     return 0

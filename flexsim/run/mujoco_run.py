@@ -140,7 +140,7 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
     T = cfg.sim.duration_s if duration_s is None else duration_s
     n_steps = int(round(T / h))
     model, data, sig, ex = prepare(cfg, law if sampled is None else sampled.internal_law)
-    check_step(model, cfg)
+    w_max = check_step(model, cfg)
     if sampled is not None:
         sampled.attach(model, sig, ex["hub_qpos"])
         law = sampled.internal_law
@@ -221,7 +221,7 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
         "frame_t_s": t[fi], "frame_nodes_hub_m": planar_nodes(nodes, hinge_q[fi]),
         "stable": stable, "message": message, "patch_spans_m": cfg.patch_intervals(),
         "info": {"bodies": ex["info"].n_bodies, "tuned": bool(ex["info"].tuned),
-                 "integrator": cfg.chain.integrator},
+                 "integrator": cfg.chain.integrator, "omega_max_rad_s": w_max},
     }
     if sampled is not None:
         out["sensed"] = sampled.series()
@@ -309,10 +309,11 @@ def omega_max(model) -> float:
     return float(np.sqrt(np.abs(scipy.linalg.eigh(k, full, eigvals_only=True)).max()))
 
 
-def check_step(model, cfg) -> None:
+def check_step(model, cfg) -> float:
     """Raise :class:`flexsim.config.ConfigError` before a run whose step breaks the explicit
     spring limit ``h < 2/omega_max`` of the chain (MuJoCo's joint springs are explicit, so such a
-    run can only blow up); the message names the largest step that holds."""
+    run can only blow up); the message names the largest step that holds. Returns omega_max
+    (rad/s)."""
     from ..config import ConfigError
 
     h, w = model.opt.timestep, omega_max(model)
@@ -321,6 +322,7 @@ def check_step(model, cfg) -> None:
             f"sim.timestep_s = {h:g}: the MuJoCo chain ({cfg.sim.bodies} bodies) has a spring mode "
             f"at omega_max = {w:.0f} rad/s, so its explicit joint springs need a step below "
             f"2/omega_max = {2.0 / w:.3g} s; use sim.timestep_s <= {_round_down(1.75 / w):g}")
+    return w
 
 
 def _round_down(x: float) -> float:

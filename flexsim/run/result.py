@@ -57,6 +57,7 @@ class Result(Trajectory):
     metrics: Metrics
     case: str = ""  # a label for comparisons (default: the controller name)
     scenario: str = "ideal"  # "experiment": the sampled sensing chain drove the PZTs
+    warnings: tuple[str, ...] = ()  # one line each: where the run's numbers should not be trusted
 
     @property
     def label(self) -> str:
@@ -88,7 +89,8 @@ class Result(Trajectory):
             "settling_time_s": m.settling_time_s, "settle_band_m": m.settle_band_m,
             "slew_end_s": m.slew_end_s, "max_voltage_v": m.max_voltage_v,
             "pzt_effort_v2s": m.pzt_effort_v2s, "saturated_fraction": m.saturated_fraction,
-            "stable": self.stable, "message": self.message, "info": self.info,
+            "stable": self.stable, "message": self.message, "warnings": list(self.warnings),
+            "info": self.info,
         })
 
     def columns(self) -> dict[str, np.ndarray]:

@@ -50,6 +50,12 @@ from ..link import block_force_per_volt
 MODELS = ("mujoco", "fe")
 SCENARIOS = ("ideal", "experiment")  # experiment: issue 6's sampled sensing chain
 END_WINDOW_FRACTION = 0.1  # persistent saturation over this last part of the run = unstable
+# A run that saturates is a switching system (docs/saturation.md, scripts/saturation_study.py):
+# on fast slews the MuJoCo chain's trace moved by up to 30 % of its peak between 1 ms
+# (h omega_max = 1.7) and the finest step, and the FE model's verdict depended on its undamped
+# high modes (diverged at the default 80, not at 20). Such runs get a warning.
+SATURATED_H_OMEGA = 0.5
+SATURATED_FE_MODES = 20
 
 
 def law_for(cfg, controller) -> PztFeedback:
@@ -120,8 +126,9 @@ def _result(cfg, law, model, profile, raw: Trajectory) -> Result:
             message = (f"a PZT voltage is still saturated at +-{law.v_max:g} V over the last "
                        f"{END_WINDOW_FRACTION:.0%} of the run: the loop is unstable, held by the "
                        f"amplifier limit")
+    warnings = _saturation_warnings(cfg, law, model, raw, volt)
     return Result(
-        controller=law.name, model=model, timestep_s=cfg.sim.timestep_s,
+        warnings=warnings, controller=law.name, model=model, timestep_s=cfg.sim.timestep_s,
         duration_s=cfg.sim.duration_s, t_s=raw.t_s, hub_angle_rad=raw.hub_angle_rad,
         hub_rate_rad_s=raw.hub_rate_rad_s, hub_ref_rad=raw.hub_ref_rad,
         hub_torque_nm=raw.hub_torque_nm, tip_deflection_m=raw.tip_deflection_m,
@@ -135,3 +142,25 @@ def _result(cfg, law, model, profile, raw: Trajectory) -> Result:
         metrics=metrics, stable=stable, message=message, info=dict(raw.info),
         scenario="experiment" if raw.sensed else "ideal", sensed=raw.sensed,
     )
+
+
+def _saturation_warnings(cfg, law, model, raw: Trajectory, volt) -> tuple[str, ...]:
+    """One line if the run saturated at a resolution that docs/saturation.md found not
+    converged for saturated runs: MuJoCo with h omega_max > :data:`SATURATED_H_OMEGA`, FE with
+    more than :data:`SATURATED_FE_MODES` modes."""
+    if not volt.size or not np.any(np.abs(volt) >= law.v_max * (1 - 1e-9)):
+        return ()
+    h = cfg.sim.timestep_s
+    if model == "mujoco":
+        w = float(raw.info.get("omega_max_rad_s", 0.0))
+        if h * w > SATURATED_H_OMEGA:
+            return (f"the PZT voltage saturated; at sim.timestep_s = {h:g} the chain's "
+                    f"h omega_max = {h * w:.2f} > {SATURATED_H_OMEGA:g}, where saturated fast "
+                    f"slews were up to 30 % off the converged trace: check with "
+                    f"sim.timestep_s <= {SATURATED_H_OMEGA / w:.2g} (docs/saturation.md)",)
+    elif int(raw.info.get("fe_modes", 0)) > SATURATED_FE_MODES:
+        return (f"the PZT voltage saturated; with sim.fe_modes = {raw.info['fe_modes']} the "
+                f"FE model's undamped high modes can decide a saturated run's verdict (fast "
+                f"slews diverged at 80 modes, not at {SATURATED_FE_MODES}): check with "
+                f"sim.fe_modes <= {SATURATED_FE_MODES} (docs/saturation.md)",)
+    return ()

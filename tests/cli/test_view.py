@@ -119,19 +119,22 @@ def test_view_opens_runs_and_closes_on_a_display(virtual_display, view):
 @needs_xvfb
 @pytest.mark.skipif(shutil.which("xdotool") is None, reason="needs xdotool to press keys")
 def test_view_keys_switch_the_controller_and_flag_an_unstable_law(virtual_display, view):
-    """F9 twice: composite -> hub -> L; on the three default patches (--config) the L law is
-    named unstable by the linearised check, and the run goes on (restarted if it diverges)."""
+    """F9 three times: composite -> dissipative -> hub -> L (controllers.CONTROLLERS, cycled);
+    on the three default patches (--config) the L law is named unstable by the linearised
+    check, and the run goes on (restarted if it diverges)."""
     proc = view(virtual_display, "--config", "three_patch", "--seconds", "8")
     env = dict(os.environ, DISPLAY=virtual_display)
     win = subprocess.run(["xdotool", "search", "--sync", "--name", "MuJoCo"], env=env,
                          capture_output=True, text=True, timeout=60).stdout.split()[0]
-    for _ in range(2):
+    for _ in range(3):
         subprocess.run(["xdotool", "key", "--window", win, "F9"], env=env, check=True)
         time.sleep(1.0)
     _, err = proc.communicate(timeout=90)
     assert proc.returncode == 0, err
-    assert "controller hub" in err
+    # (two presses may land in one frame on a loaded machine, so the names in between are not
+    # asserted; where the cycle ends is)
     assert "controller L: UNSTABLE on this layout" in err
+    assert "controller L, tip deflection" in err.splitlines()[-1]
 
 
 def test_view_bad_seconds_is_a_usage_error(capsys):

@@ -69,6 +69,8 @@ def run(args) -> int:
             print(f"series: {args.csv}")
         if args.rrd:
             print(f"recording: {args.rrd} (play it with: rerun --bind 127.0.0.1 {args.rrd})")
+    for line in res.warnings:
+        print(f"flexsim simulate: warning: {line}", file=sys.stderr)
     if not res.stable:
         print(f"flexsim simulate: {res.message}", file=sys.stderr)
         return 1

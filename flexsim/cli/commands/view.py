@@ -105,9 +105,13 @@ def run(args) -> int:
                 t0 = time.perf_counter()
                 last_live = -1.0
                 state["restart"] = False
-            while data.time < time.perf_counter() - t0:
+            reset = False  # MuJoCo put the state back itself (its auto-reset on a blow-up)
+            while data.time < time.perf_counter() - t0 and not reset:
+                before = data.time
                 mj_sim.step_once(model, data, sig, ex, law, profile, l_part)
-            if not np.all(np.isfinite(data.qvel)) or np.max(np.abs(data.qpos[sig.hinge_qpos])) > 1:
+                reset = data.time < before
+            if (reset or not np.all(np.isfinite(data.qvel))
+                    or np.max(np.abs(data.qpos[sig.hinge_qpos])) > 1):
                 print(f"flexsim view: the run diverged at t = {data.time:.2f} s (a hinge angle "
                       f"exceeds 1 rad); restarting", file=sys.stderr)
                 state["restart"] = True
