@@ -114,7 +114,7 @@ def profiles(quick):
         rows.append((prof, r.metrics.tip_peak_m, r.metrics.tip_rms_after_slew_m,
                      float(np.abs(r.hub_torque_nm).max())))
     sweep = []
-    rises, tail = ((3.0, 4.0), 6.0) if quick else ((10.0, 11.0, 12.0, 13.0, 14.0), 16.0)
+    rises, tail = ((4.0,), 6.0) if quick else ((10.0, 11.0, 12.0, 13.0, 14.0), 16.0)
     for T in tqdm(rises, desc="rise times", file=sys.stderr):
         row = [T]
         for prof in ("quintic", "cycloidal"):
@@ -153,7 +153,7 @@ def truncation(quick):
         rates.append(("full" if m == model.n_dof else str(m), float(md.omega[-1]),
                       float(dm.a[0]), float(dm.a[1]), float(dm.a[2]), float(mx)))
     runs = []
-    for m in tqdm((10, 80) if quick else (10, 40, 80), desc="fe_modes", file=sys.stderr):
+    for m in tqdm((10,) if quick else (10, 40, 80), desc="fe_modes", file=sys.stderr):
         cfg = replace(cfg0, sim=replace(cfg0.sim, fe_modes=m))
         lcfg = replace(lcfg0, sim=replace(lcfg0.sim, fe_modes=m))
         vals = [simulate(cfg, "hub", "fe"), simulate(cfg, "A", "fe"),
@@ -200,9 +200,10 @@ def run(quick: bool = False, fig_dir: Path | None = None,
     reductions = {mdl: {c: 1 - res[(c, mdl)].metrics.tip_rms_after_slew_m
                         / res[(_reference(c), mdl)].metrics.tip_rms_after_slew_m
                         for c in ("L", "A", "composite")} for mdl in ("fe", "mujoco")}
-    decay_1 = {c: slewing_eigen(config.load(p), k)[0][0].real for c, k, p in
-               (("hub", "hub", None), ("A", "A", None), ("composite", "composite", None),
-                ("hub_ltype", "hub", L_CONFIG), ("L", "L", L_CONFIG))}
+    three, tip = WINDOW_CASES[0][0], WINDOW_CASES[1][0]
+    decay_1 = {c: eig[(layout, k)][0][0].real for c, k, layout in
+               (("hub", "hub", three), ("A", "A", three), ("composite", "composite", three),
+                ("hub_ltype", "hub", tip), ("L", "L", tip))}
     seven = _load(L_CONFIG, quick, [f"pzt.length_m={1 / 7!r}",
                                     f"patches=[{{start_m={6 / 7!r}, k_L=7000.0, k_A=0.0}}]"])
     h7, l7 = simulate(seven, "hub", "fe"), simulate(seven, "L", "fe")

@@ -1,6 +1,6 @@
 """Slew simulations on both models: energy balance, step convergence, MuJoCo vs FE, saturation,
 divergence handling, prescribed mode, CLI outputs, determinism. Short slews keep this fast; the
-full default-slew numbers are in docs/simulation.md (scripts/simulation_study.py)."""
+full default-slew numbers are in docs/simulation.md (scripts/studies/simulation.py)."""
 
 import json
 
