@@ -19,7 +19,7 @@ from threadpoolctl import threadpool_limits
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "scripts"))
 
-from studies import _common, chain, design, experiment, kane_spinup, simulation  # noqa: E402
+from studies import _common, chain, design, experiment, kane_spinup, saturation, simulation  # noqa: E402,E501
 
 
 def _quick(study, tmp_path):
@@ -129,3 +129,14 @@ def test_quick_never_writes_over_the_published_docs(capsys):
     with pytest.raises(SystemExit) as e:
         kane_spinup.main(["--quick", "--out", str(_common.DOCS)])
     assert e.value.code == 2 and "never writes over the published docs" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_saturation_study_shows_the_dissipative_bound_and_the_refinement(tmp_path):
+    r, written = _quick(saturation, tmp_path)
+    _blocks_filled(written[0], saturation.blocks(r))
+    diss = [row for row in r.rows + r.fe_modes if row.law == "dissipative"]
+    assert diss and all(row.max_power_w <= 1e-9 for row in diss)  # never puts energy in
+    ref = [x for x in r.refinement if x.diff_ref == 0.0]
+    assert len(ref) == 1 and ref[0].model == "mujoco"  # the finest MuJoCo run is the reference
+    assert all(np.isfinite(x.diff_ref) for x in r.refinement)

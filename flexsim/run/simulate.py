@@ -50,7 +50,7 @@ from ..link import block_force_per_volt
 MODELS = ("mujoco", "fe")
 SCENARIOS = ("ideal", "experiment")  # experiment: issue 6's sampled sensing chain
 END_WINDOW_FRACTION = 0.1  # persistent saturation over this last part of the run = unstable
-# A run that saturates is a switching system (docs/saturation.md, scripts/saturation_study.py):
+# A run that saturates is a switching system (docs/saturation.md, scripts/studies/saturation.py):
 # on fast slews the MuJoCo chain's trace moved by up to 30 % of its peak between 1 ms
 # (h omega_max = 1.7) and the finest step, and the FE model's verdict depended on its undamped
 # high modes (diverged at the default 80, not at 20). Such runs get a warning.

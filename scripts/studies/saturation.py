@@ -1,28 +1,33 @@
 """The numbers of docs/saturation.md (issue 12, first part): the dissipative law against A-type
-and composite feedback on the thesis's slew and on a fast 2 s slew, on both models, and the FE
-model's convergence in its number of modes under the switching law.
+and composite feedback on the thesis's slew and on a fast 2 s slew, on both models; the FE
+model's convergence in its number of modes under the switching law; and the composite law's
+saturated runs refined in step and modes (item 1).
 
-    .venv/bin/python scripts/saturation_study.py [--quick]
+    .venv/bin/python scripts/studies/saturation.py               # docs/saturation.md (~8 min)
+    .venv/bin/python scripts/studies/saturation.py --quick --out DIR
 
 ``run(quick)`` returns a :class:`SaturationStudy`; ``write`` fills the generated blocks of
-docs/saturation.md (the prose around them is hand-written). ``--quick`` shortens the windows
-(checks the script; not the published numbers) and writes nothing.
+docs/saturation.md (the prose around them is hand-written).
 """
 
 from __future__ import annotations
 
-import argparse
 import sys
 from dataclasses import dataclass
+from pathlib import Path
 
-import numpy as np
+if __package__ in (None, ""):  # run as a file: scripts/ holds _docs and studies
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from _docs import ROOT, write
+import numpy as np  # noqa: E402
 
-from flexsim import config
-from flexsim.run.simulate import simulate
+import _docs  # noqa: E402
+from studies import _common  # noqa: E402
 
-DOC = ROOT / "docs" / "saturation.md"
+from flexsim import config  # noqa: E402
+from flexsim.run.simulate import simulate  # noqa: E402
+
+PAGE = "saturation.md"
 LAWS = ("hub", "A", "composite", "dissipative")
 FAST = ["maneuver.rise_time_s=2", "sim.duration_s=15"]
 FE_MODES = (10, 20, 40, 80)
@@ -95,17 +100,20 @@ def _row(case, model, law, sets) -> Row:
                float(r.pzt_power_w.max()), ratio, r.message)
 
 
-def run(quick: bool = False) -> SaturationStudy:
-    short = ["sim.duration_s=13"] if quick else []
+def run(quick: bool = False, fig_dir: Path | None = None) -> SaturationStudy:
+    """The study (``quick``: short windows and few settings, to check the study itself;
+    ``fig_dir``: accepted for the common command line, the page has no figure yet)."""
+    short = ["maneuver.rise_time_s=2", "sim.duration_s=3"] if quick else []
     fast = ["maneuver.rise_time_s=2", "sim.duration_s=4"] if quick else FAST
+    laws = ("A", "dissipative") if quick else LAWS
     rows = []
     for case, sets in (("thesis", short), ("fast", fast)):
         for model in ("mujoco", "fe"):
-            for law in LAWS:
+            for law in laws:
                 rows.append(_row(case, model, law, sets))
                 print(f"{case} {model} {law}", file=sys.stderr)
     modes = [_row(f"fe_modes={n}", "fe", "dissipative", short + [f"sim.fe_modes={n}"])
-             for n in (FE_MODES[:2] if quick else FE_MODES)]
+             for n in (FE_MODES[:1] if quick else FE_MODES)]
     refinement, converged = _refinement(quick)
     return SaturationStudy(tuple(rows), tuple(modes), tuple(refinement), tuple(converged), quick)
 
@@ -121,13 +129,13 @@ def _rms_diff(r, ref) -> float:
 
 def _refinement(quick: bool):
     cases = CONVERGENCE_CASES[1:2] if quick else CONVERGENCE_CASES
-    steps = MUJOCO_STEPS[:1] + MUJOCO_STEPS[-1:] if quick else MUJOCO_STEPS
+    steps = MUJOCO_STEPS[:1] + MUJOCO_STEPS[2:3] if quick else MUJOCO_STEPS
     fe_set = FE_SETTINGS[2:3] if quick else FE_SETTINGS
     rows, converged = [], []
     for rise, angle in cases:
         case = f"{rise:g} s, {angle:g} deg"
         sets = [f"maneuver.rise_time_s={rise}", f"maneuver.angle_deg={angle}",
-                f"sim.duration_s={rise + (2.0 if quick else 13.0)}"]
+                f"sim.duration_s={rise + (1.0 if quick else 13.0)}"]
         runs = {}
         for h in steps:
             runs[("mujoco", f"h = {h:g} s")] = simulate(
@@ -172,23 +180,20 @@ def _table(rows) -> str:
     return "\n".join(out)
 
 
-def write_doc(study: SaturationStudy) -> bool:
-    return write(DOC, {"saturation-runs": _table(study.rows),
-                       "saturation-fe-modes": _table(study.fe_modes),
-                       "saturation-refinement": _refinement_table(study)})
+def blocks(study: SaturationStudy) -> dict[str, str]:
+    return {"saturation-runs": _table(study.rows),
+            "saturation-fe-modes": _table(study.fe_modes),
+            "saturation-refinement": _refinement_table(study)}
+
+
+def write(study: SaturationStudy, out: Path | None = None) -> list[Path]:
+    page = _common.page(out, PAGE)
+    _docs.write(page, blocks(study))
+    return [page]
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="short runs; writes nothing")
-    args = ap.parse_args(argv)
-    study = run(args.quick)
-    if args.quick:
-        print(_table(study.rows + study.fe_modes))
-        print(_refinement_table(study))
-        return 0
-    print(f"{DOC.relative_to(ROOT)}: {'updated' if write_doc(study) else 'unchanged'}")
-    return 0
+    return _common.main(argv, "saturation", __doc__, run, write)
 
 
 if __name__ == "__main__":
