@@ -6,8 +6,8 @@
     cfg = config.load("ltype_tip", ["sim.duration_s=20"])   # a preset by name, one override
 """
 
-from .loading import (DEFAULTS, PRESETS, apply_override, from_dict, load, preset_path, presets,
-                      read_toml)
+from .loading import (DEFAULTS, PRESETS, apply_override, from_dict, load, load_table,
+                      preset_path, presets, read_toml)
 from .schema import (LIST_SECTIONS, SECTIONS, Actuation, Beam, Chain, Config, ConfigError, Hub,
                      Maneuver, Patch, Pzt, Sensing, Sim)
 
@@ -19,5 +19,5 @@ def defaults() -> Config:
 
 __all__ = ["DEFAULTS", "PRESETS", "LIST_SECTIONS", "SECTIONS", "Actuation", "Beam", "Chain",
            "Config", "ConfigError", "Hub", "Maneuver", "Patch", "Pzt", "Sensing", "Sim",
-           "apply_override", "defaults", "from_dict", "load", "preset_path", "presets",
-           "read_toml"]
+           "apply_override", "defaults", "from_dict", "load", "load_table", "preset_path",
+           "presets", "read_toml"]

@@ -186,14 +186,21 @@ def _anchor_files(table: dict, source) -> dict:
     return _merge(table, {"maneuver": {"file": str(folder / name)}})
 
 
-def load(path: str | Path | None = None, overrides: list[str] | tuple[str, ...] = ()) -> Config:
-    """Defaults, then the file at ``path`` (if any; a preset's bare name, such as
-    ``"ltype_tip"``, when no such file exists), then each ``section.key=value`` override.
-    A relative ``maneuver.file`` in the file is relative to the file's own folder."""
+def load_table(path: str | Path | None = None,
+               overrides: list[str] | tuple[str, ...] = ()) -> dict:
+    """The merged table that :func:`load` validates: defaults, the file, the overrides (not
+    yet checked; ``from_dict(load_table(p, o))`` is ``load(p, o)``)."""
     data = read_toml(DEFAULTS)
     if path is not None:
         source = _resolve(path)
         data = _merge(data, _anchor_files(read_toml(source), source))
     for assignment in overrides:
         data = apply_override(data, assignment)
-    return from_dict(data)
+    return data
+
+
+def load(path: str | Path | None = None, overrides: list[str] | tuple[str, ...] = ()) -> Config:
+    """Defaults, then the file at ``path`` (if any; a preset's bare name, such as
+    ``"ltype_tip"``, when no such file exists), then each ``section.key=value`` override.
+    A relative ``maneuver.file`` in the file is relative to the file's own folder."""
+    return from_dict(load_table(path, overrides))
