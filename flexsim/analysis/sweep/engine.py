@@ -18,6 +18,7 @@ gains or the maneuver), so a batch of a gain sweep builds its MuJoCo chain
 from __future__ import annotations
 
 import json
+import logging
 import math
 import os
 import time
@@ -100,10 +101,16 @@ def default_batch(n_runs: int, n_workers: int) -> int:
     return max(1, min(MAX_BATCH, math.ceil(n_runs / (TASKS_PER_WORKER * max(1, n_workers)))))
 
 
+def _quiet() -> None:
+    """Dask's scheduler and nannies log at INFO; a sweep shows its own progress instead."""
+    logging.getLogger("distributed").setLevel(logging.WARNING)
+
+
 def local_cluster(n_workers: int):
     """An embedded cluster: ``n_workers`` process workers, one thread each, on 127.0.0.1."""
     from distributed import LocalCluster
 
+    _quiet()
     return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
                         host="127.0.0.1", scheduler_port=0, dashboard_address="127.0.0.1:0")
 
@@ -112,6 +119,7 @@ def connect(address: str):
     """A :class:`distributed.Client` of the cluster at ``address`` (``tcp://HOST:PORT``)."""
     from distributed import Client
 
+    _quiet()
     if "://" not in address:
         raise ConfigError(f"--scheduler {address!r}: expected an address such as "
                           f"tcp://127.0.0.1:8786")

@@ -112,34 +112,42 @@ def _prepare_out(args, base, plan) -> Path:
 def run(args) -> int:
     base, plan = _plan(args)
     out = _prepare_out(args, base, plan)
-    cluster = None
-    if args.scheduler:
-        client = engine.connect(args.scheduler)
-        print(f"flexsim sweep: {len(plan.runs)} runs on the cluster at {args.scheduler}",
-              file=sys.stderr)
-    else:
-        n = args.workers or len(os.sched_getaffinity(0))
-        cluster = engine.local_cluster(n)
-        from distributed import Client
-
-        client = Client(cluster)
-        print(f"flexsim sweep: {len(plan.runs)} runs on a local cluster of {n} workers "
-              f"(scheduler {cluster.scheduler_address}, dashboard {cluster.dashboard_link})",
-              file=sys.stderr)
     sch = tbl.schema(plan)
+    if len(tbl.done_ids(out, sch)) == len(plan.runs):
+        return _report(args, plan, out, tbl.merge(out, sch, drop_parts=True), 0, 0.0)
+    cluster = client = outcome = None
     try:
+        if args.scheduler:
+            client = engine.connect(args.scheduler)
+            where = f"the cluster at {args.scheduler}"
+        else:
+            n = args.workers or len(os.sched_getaffinity(0))
+            cluster = engine.local_cluster(n)
+            from distributed import Client
+
+            client = Client(cluster)
+            where = (f"a local cluster of {n} workers (scheduler {cluster.scheduler_address}, "
+                     f"dashboard {cluster.dashboard_link})")
+        print(f"flexsim sweep: {len(plan.runs)} runs on {where}", file=sys.stderr)
         outcome = engine.execute(client, base, plan, out, batch_size=args.batch,
                                  progress=not args.json or sys.stderr.isatty())
+    except KeyboardInterrupt:  # before the runs were sent: every finished part is on disk
+        pass
     finally:
-        client.close()
+        if client is not None:
+            client.close()
         if cluster is not None:
             cluster.close()
-    complete = not outcome.interrupted
+    complete = outcome is not None and not outcome.interrupted
     table = tbl.merge(out, sch, drop_parts=complete)
     if not complete:
-        print(f"flexsim sweep: interrupted; {table.num_rows} of {outcome.total} runs are in "
+        print(f"flexsim sweep: interrupted; {table.num_rows} of {len(plan.runs)} runs are in "
               f"{out / tbl.RESULTS}; finish with the same command and --resume", file=sys.stderr)
         return 130
+    return _report(args, plan, out, table, outcome.done_now, outcome.elapsed_s)
+
+
+def _report(args, plan, out, table, ran_now, elapsed_s) -> int:
     from ...output.figures.sweep import sweep_figures
 
     rows = table.to_pylist()
@@ -147,8 +155,7 @@ def run(args) -> int:
                             [v.key for v in plan.varies if v.random], out)
     result = engine.summary(table)
     result.update(out=str(out), results=str(out / tbl.RESULTS),
-                  figures=[str(f) for f in figures], ran_now=outcome.done_now,
-                  elapsed_s=outcome.elapsed_s)
+                  figures=[str(f) for f in figures], ran_now=ran_now, elapsed_s=elapsed_s)
     if args.json:
         print(json.dumps(result))
     else:
