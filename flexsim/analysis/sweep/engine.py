@@ -164,8 +164,8 @@ def execute(client, base: dict, plan, out: Path, *, batch_size: int | None = Non
     n_now = 0
     futures = []
     try:
-        base_future = client.scatter(base, broadcast=True) if work else None
-        futures = [client.submit(run_batch, base_future, b, retries=RETRIES, pure=False)
+        # the base table is a few kB: it travels inside each task, no scatter needed
+        futures = [client.submit(run_batch, base, b, retries=RETRIES, pure=False)
                    for b in work]
         for fut in as_completed(futures):
             rows = fut.result()
