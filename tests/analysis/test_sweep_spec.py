@@ -32,19 +32,30 @@ def test_plan_is_the_product_of_grids_crossed_with_seeded_draws():
                   seed=3)
     assert len(p.runs) == 2 * 5 * 2
     assert [r.run_id for r in p.runs] == list(range(len(p.runs)))
-    want = np.random.default_rng(3).lognormal(-4.6, 0.35, 5)
-    assert p.drawn["hub.inertia_kg_m2"] == list(want)
+    rng = np.random.default_rng(3)
+    want = [rng.lognormal(-4.6, 0.35) for _ in range(5)]
+    assert p.drawn["hub.inertia_kg_m2"] == want
     # every grid point sees the same draws (common random numbers)
     for k_a in (5000, 7500):
         got = [r.values["hub.inertia_kg_m2"] for r in p.runs
                if r.values["patches.0.k_A"] == k_a and r.controller == "A"]
-        assert got == list(want)
+        assert got == want
     again = spec.plan(base, varies, controllers=("A", "composite"), models=("fe",), samples=5,
                       seed=3)
     assert again.fingerprint(base) == p.fingerprint(base)
     other = spec.plan(base, varies, controllers=("A", "composite"), models=("fe",), samples=5,
                       seed=4)
     assert other.fingerprint(base) != p.fingerprint(base)
+
+
+def test_the_first_m_draws_of_n_samples_are_the_draws_of_m():
+    base = load_table()
+    varies = [spec.parse_vary("pzt.d31_m_per_v=uniform(150e-12, 200e-12)"),
+              spec.parse_vary("hub.inertia_kg_m2=lognormal(-4.6, 0.35)")]
+    few = spec.plan(base, varies, controllers=("A",), models=("fe",), samples=3, seed=1)
+    many = spec.plan(base, varies, controllers=("A",), models=("fe",), samples=8, seed=1)
+    assert [r.values for r in many.runs[:3]] == [r.values for r in few.runs]
+    assert len({r.values["pzt.d31_m_per_v"] for r in many.runs}) == 8
 
 
 def test_a_run_config_is_the_simulate_config_of_its_set_flags():

@@ -12,10 +12,11 @@ SPEC forms (``KEY`` is any configuration key of ``--set``, patch keys included:
   logarithm, as :meth:`numpy.random.Generator.lognormal`, so the median is ``exp(mu)``).
 
 Grid keys form the Cartesian product; with any random SPEC, ``samples`` points are drawn once
-(in the order the keys are given) and crossed with the grid, so every grid point sees the same
-draws. Every run's configuration is built and checked by :mod:`flexsim.config` before anything
-runs: a bad SPEC, an unknown key or a value out of range raises :class:`ConfigError`, one line
-naming the key.
+(point by point, each point's keys in the order given, so the first M points of a sweep of N
+samples are the points of the same sweep with M) and crossed with the grid, so every grid point
+sees the same draws. Every run's configuration is built and checked by :mod:`flexsim.config`
+before anything runs: a bad SPEC, an unknown key or a value out of range raises
+:class:`ConfigError`, one line naming the key.
 """
 
 from __future__ import annotations
@@ -53,8 +54,8 @@ class Vary:
     def random(self) -> bool:
         return bool(self.distribution)
 
-    def draw(self, rng: np.random.Generator, n: int) -> list[float]:
-        return [float(v) for v in getattr(rng, self.distribution)(*self.params, n)]
+    def draw(self, rng: np.random.Generator) -> float:
+        return float(getattr(rng, self.distribution)(*self.params))
 
 
 @dataclass(frozen=True)
@@ -88,8 +89,8 @@ def toml_value(v) -> str:
 def parse_vary(text: str) -> Vary:
     """``KEY=SPEC`` (one ``--vary``) as a :class:`Vary`; raises :class:`ConfigError`."""
     if "=" not in text:
-        raise ConfigError(f"--vary {text!r}: expected KEY=SPEC (a:b:n, [v1, v2], normal(mu, sigma), "
-                          f"uniform(a, b), lognormal(mu, sigma))")
+        raise ConfigError(f"--vary {text!r}: expected KEY=SPEC (a:b:n, [v1, v2], "
+                          f"normal(mu, sigma), uniform(a, b), lognormal(mu, sigma))")
     key, spec = (s.strip() for s in text.split("=", 1))
     where = f"--vary {key}={spec}"
     if not key:
@@ -180,7 +181,10 @@ def plan(base: dict, varies, *, controllers, models, scenario="ideal", samples=N
         raise ConfigError(f"--samples {samples}: no random SPEC to draw from (give "
                           f"normal(..), uniform(..) or lognormal(..))")
     rng = np.random.default_rng(seed)
-    drawn = {v.key: v.draw(rng, samples) for v in random_vs}
+    drawn: dict = {v.key: [] for v in random_vs}
+    for _ in range(samples if random_vs else 0):  # point by point: N draws start with M < N's
+        for v in random_vs:
+            drawn[v.key].append(v.draw(rng))
     grid = [v for v in varies if not v.random]
     points = []
     for combo in itertools.product(*(v.values for v in grid)):

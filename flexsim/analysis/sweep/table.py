@@ -13,13 +13,14 @@ columns, ``info`` as a JSON string), ``warnings`` (a list of strings), ``status`
 from __future__ import annotations
 
 import json
-import math
 import os
 import uuid
 from pathlib import Path
 
 import pyarrow as pa
 import pyarrow.parquet as pq
+
+from .spec import toml_value
 
 RESULTS = "results.parquet"
 PARTS = "parts"
@@ -143,18 +144,9 @@ def read(out) -> pa.Table:
 # --- sweep.toml: a small TOML writer for the tables a sweep records.
 
 def _toml_scalar(v) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, float):
-        return repr(v) if math.isfinite(v) else ("nan" if math.isnan(v) else
-                                                 ("inf" if v > 0 else "-inf"))
-    if isinstance(v, int):
-        return str(v)
-    if isinstance(v, str):
-        return json.dumps(v)
     if isinstance(v, (list, tuple)):
         return "[" + ", ".join(_toml_scalar(x) for x in v) + "]"
-    raise TypeError(f"cannot write {v!r} as TOML")
+    return toml_value(v)
 
 
 def _key(k: str) -> str:

@@ -99,8 +99,9 @@ def _prepare_out(args, base, plan) -> Path:
         with record.open("rb") as fh:
             old = tomllib.load(fh).get("sweep", {}).get("fingerprint")
         if old != plan.fingerprint(base):
-            raise UsageError(f"--resume: {out} holds another sweep (its sweep.toml differs in the "
-                             f"configuration or the runs); give the same arguments or another --out")
+            raise UsageError(f"--resume: {out} holds another sweep (its sweep.toml differs in "
+                             f"the configuration or the runs); give the same arguments or "
+                             f"another --out")
     elif args.resume:
         raise UsageError(f"--resume: {out} holds no sweep (no {tbl.SWEEP_TOML})")
     else:

@@ -16,7 +16,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .slew import STYLE  # noqa: E402
+from .slew import STYLE, _save  # noqa: E402
 
 METRIC = "tip_rms_after_slew_m"
 LABEL = "post-slew tip RMS (mm)"
@@ -104,10 +104,3 @@ def sweep_figures(rows: list[dict], grid_keys: list[str], random_keys: list[str]
         paths.append(histogram(rows, out / "histogram.png"))
     return paths
 
-
-def _save(fig, path) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
