@@ -140,6 +140,8 @@ def test_a_killed_sweep_resumed_gives_the_identical_table(reference, tmp_path, s
     finally:
         if proc.poll() is None:
             proc.kill()
+    # the embedded cluster says where it is, on 127.0.0.1 only
+    assert "scheduler tcp://127.0.0.1:" in err and "dashboard http://127.0.0.1:" in err
     if sig == signal.SIGINT:
         assert proc.returncode == 130, err
         assert "--resume" in err
