@@ -50,8 +50,8 @@ DOC = ROOT / "docs" / "robustness.md"
 FIG = ROOT / "docs" / "figures" / "robustness"
 LAWS = tuple(c for c in ("A", "composite", "dissipative") if c in CONTROLLERS)
 COLORS = {"A": "tab:blue", "composite": "tab:green", "dissipative": "tab:red"}
-RISE_TIMES_S = (6.0, 9.0, 12.0, 16.0, 20.0)
-GAIN_SCALES = (0.25, 0.5, 1.0, 1.5, 2.0)
+RISE_TIMES_S = (8.0, 12.0, 16.0, 20.0)
+GAIN_SCALES = (0.5, 1.0, 1.5, 2.0)
 AFTER_SLEW_S = 28.0  # the default window: 40 s = the 12 s slew + 28 s
 
 
@@ -164,7 +164,7 @@ def main(argv=None) -> int:
     report = {
         "samples": args.samples, "mujoco": args.mujoco, "workers": n_workers, "quick": args.quick,
         "mc_runs": len(mc_rows), "mc_elapsed_s": t_mc, "total_s": total_s,
-        "fe_run_s": float(np.median(walls)),
+        "fe_run_s": float(np.median(walls)), "mc_run_h": float(walls.sum()) / 3600,
         "hub_ok": float(np.mean([r["status"] == "ok" for r in mc_rows
                                  if r["controller"] == "hub"])),
     }
@@ -214,14 +214,14 @@ def write_doc(args, unc, mc, mj, grid, rep, figs, rise_times, scales) -> str:
       + (f" --mujoco {args.mujoco}" if args.mujoco != 20 else "")
       + (" --quick` (short gentle runs: NOT the published numbers)" if args.quick else "`")
       + "; every number below comes from it, through `flexsim sweep` on an embedded Dask cluster"
-      f" of {rep['workers']} workers ({rep['total_s'] / 60:.1f} min in all; a FE run took "
-      f"{rep['fe_run_s']:.2f} s, median).")
+      f" of {rep['workers']} workers (the {rep['mc_runs']} Monte Carlo runs took "
+      f"{rep['mc_run_h']:.2f} h of run time, a FE run {rep['fe_run_s']:.1f} s wall, median, on a "
+      f"machine loaded by other jobs).")
     w("")
     if args.samples < 1000 and not args.quick:
         w(f"**Fewer samples than the issue asks.** The issue asks for >= 1000 Monte Carlo points; "
           f"this page has {args.samples}, what the time available allowed on a 2-core machine "
-          f"shared with other jobs ({rep['mc_runs']} FE runs took {rep['mc_elapsed_s'] / 60:.1f} "
-          f"min). The script makes the full study with `--samples 1000` (its default); the draws "
+          f"shared with other jobs. The script makes the full study with `--samples 1000` (its default); the draws "
           f"are made point by point, so the {args.samples} points here are the first "
           f"{args.samples} of that study.")
         w("")
