@@ -42,6 +42,7 @@ def run_one(base: dict, run: Run) -> dict:
     t0 = time.perf_counter()
     row = {"run_id": run.run_id, **run.values, "controller": run.controller,
            "model": run.model, "scenario": run.scenario, "error": "", "warnings": []}
+    out: dict = {}
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
@@ -59,7 +60,8 @@ def run_one(base: dict, run: Run) -> dict:
             else:
                 stopped = len(res.t_s) and res.t_s[-1] < res.duration_s - 0.5 * res.timestep_s
                 row["status"] = "diverged" if stopped else "unstable"
-    row["warnings"] = [f"{w.category.__name__}: {w.message}".splitlines()[0] for w in caught]
+    row["warnings"] = (list(out.get("warnings", [])) if row["error"] == "" else []) + [
+        f"{w.category.__name__}: {w.message}".splitlines()[0] for w in caught]
     row["wall_s"] = time.perf_counter() - t0
     row["worker"] = _worker_name()
     return row
