@@ -1,7 +1,12 @@
 """Real-time factors of the default 12 s composite slew on each model, and where the time goes.
 
-    .venv/bin/python scripts/bench.py [--repeat 3] [--set section.key=value ...]
+    .venv/bin/python scripts/bench.py [--repeat 3] [--set section.key=value ...] [--grid 101]
     FLEXSIM_JIT=0 .venv/bin/python scripts/bench.py     # the same step interpreted, for the ratio
+
+Printed from one run: each model's real-time factor and their ratio; the design map's time on
+one core (``--grid`` gains per axis, default the command's 101) and the ratio of one
+``flexsim design --json`` to one ``flexsim simulate --json``, both run in this process after a
+warm-up of each (issue 16's figures; ``--no-design`` leaves them out).
 
 One core: BLAS threads are limited to 1 (MuJoCo steps on one thread anyway). For each model it
 times the whole run (``flexsim.run.simulate.simulate``, the simulated window is ``sim.duration_s``)
@@ -118,6 +123,8 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--set", dest="overrides", action="append", default=[])
+    ap.add_argument("--grid", type=int, default=101, help="design map gains per axis")
+    ap.add_argument("--no-design", action="store_true", help="skip the design figures")
     args = ap.parse_args()
     try:
         from threadpoolctl import threadpool_limits
@@ -133,13 +140,50 @@ def main() -> int:
     print(f"MuJoCo loop: {loop}")
     print(f"{'model':<7} {'real-time x':>11} {'run s':>7} {'physics':>8} {'control':>8} "
           f"{'logging':>8} {'build s':>8}")
+    rtf = {}
     for name, fn in (("mujoco", bench_mujoco), ("fe", bench_fe)):
         r = fn(cfg, args.repeat)
         tot = r["total"]
-        print(f"{name:<7} {cfg.sim.duration_s / tot:>11.1f} {tot:>7.3f} "
+        rtf[name] = cfg.sim.duration_s / tot
+        print(f"{name:<7} {rtf[name]:>11.1f} {tot:>7.3f} "
               f"{100 * r['physics'] / tot:>7.0f}% {100 * r['control'] / tot:>7.0f}% "
               f"{100 * r['logging'] / tot:>7.0f}% {r['build']:>8.2f}")
         sys.stdout.flush()
+    print(f"MuJoCo / FE real-time factor: {rtf['mujoco'] / rtf['fe']:.2f}")
+    if not args.no_design:
+        bench_design(cfg, args)
+    return 0
+
+
+def bench_design(cfg, args) -> None:
+    """The design map on one core, and `flexsim design --json` against `flexsim simulate --json`
+    (both in this process, each once warm first, so imports and compilation are not counted)."""
+    import contextlib
+    import io
+
+    from flexsim.analysis.design import maps
+    from flexsim.cli import main as cli
+
+    maps.design_map(cfg, positions_m=[0.5], grid=3, workers=1, progress=False)  # load the kernel
+    t = time.perf_counter()
+    dm = maps.design_map(cfg, grid=args.grid, workers=1, progress=False)
+    map_s = time.perf_counter() - t
+    print(f"design map: {len(dm.positions_m)} positions x {args.grid}^2 gains x {dm.n_modes} "
+          f"modes in {map_s:.2f} s on one core")
+    sets = [a for kv in args.overrides for a in ("--set", kv)]
+
+    def command(argv):
+        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+            cli(argv + sets)
+        t = time.perf_counter()
+        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+            cli(argv + sets)
+        return time.perf_counter() - t
+
+    sim_s = command(["simulate", "--json"])
+    design_s = command(["design", "--json", "--grid", str(args.grid)])
+    print(f"flexsim design --json {design_s:.2f} s / flexsim simulate --json {sim_s:.2f} s "
+          f"= {design_s / sim_s:.2f}x (issue 16's target: <= 2x)")
     return 0
 
 

@@ -24,6 +24,7 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--repeat", type=int, default=1)
     p.add_argument("--workers", type=int, default=1, help="threads (default 1: one core)")
+    p.add_argument("--grid", type=int, default=101, help="gains per axis (default 101)")
     args = p.parse_args()
     if args.workers == 1 and hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
@@ -39,7 +40,7 @@ def main() -> None:
     for _ in range(args.repeat):
         load0 = os.getloadavg()[0]
         w0, c0 = time.perf_counter(), time.process_time()
-        dm = maps.design_map(cfg, workers=args.workers, progress=False)
+        dm = maps.design_map(cfg, grid=args.grid, workers=args.workers, progress=False)
         wall, cpu = time.perf_counter() - w0, time.process_time() - c0
         runs.append((wall, cpu, load0))
         print(f"map {len(dm.positions_m)} positions x {dm.k_L.size}x{dm.k_A.size} gains x "

@@ -24,10 +24,13 @@ from flexsim.cli import main as flexsim_main
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path)
+    ap.add_argument("--set", dest="overrides", action="append", default=[],
+                    help="section.key=value passed to flexsim compare (a smaller recording)")
     args = ap.parse_args()
     out = args.out or Path(tempfile.mkdtemp(prefix="flexsim-bench-rrd-"))
     t0 = time.perf_counter()
-    rc = flexsim_main(["compare", "--out", str(out), "--json"])
+    sets = [a for kv in args.overrides for a in ("--set", kv)]
+    rc = flexsim_main(["compare", "--out", str(out), "--json", *sets])
     took_compare = time.perf_counter() - t0
     if rc != 0:
         print(f"flexsim compare exited {rc}", file=sys.stderr)

@@ -45,10 +45,13 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=2)
     ap.add_argument("--write", metavar="FILE", help="also write the table there (Markdown)")
+    ap.add_argument("--set", dest="overrides", action="append", default=[],
+                    help="section.key=value for every case (e.g. a short sim.duration_s)")
     args = ap.parse_args()
     rows, ref = [], None
     for bodies, h in CASES:
-        cfg = config.load(overrides=[f"sim.bodies={bodies}", f"sim.timestep_s={h}"])
+        cfg = config.load(overrides=args.overrides + [f"sim.bodies={bodies}",
+                                                      f"sim.timestep_s={h}"])
         model, *_ = mj_sim.prepare(cfg, PztFeedback.from_config(cfg, "composite"))
         limit = 2.0 / mj_sim.omega_max(model)
         res, wall = timed(cfg, args.repeat)
