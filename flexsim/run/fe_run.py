@@ -53,6 +53,7 @@ import numpy as np
 from .. import fe
 from ..fe.modal import Modal, discretise
 from ..fe.slewing import damping_matrix, system_matrices
+from . import interrupt
 from .maneuver import Profile
 from .result import Trajectory
 
@@ -123,7 +124,7 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
     n_prev = None
     all_active = np.ones(p, bool)
     minv_m = None if prescribed else np.linalg.inv(Mq)[m]
-    stable, message, last = True, "", n_steps
+    stable, message, last, interrupted = True, "", n_steps, False
     for n in range(n_steps + 1):
         q, qd = x[:nq], x[nq:]
         eta, etad = q[:m], qd[:m]
@@ -158,10 +159,15 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
         V[n] = volt
         tip = md.tip @ eta
         if not abs(tip) <= cfg.beam.length_m or (n % 200 == 0 and not np.all(np.isfinite(x))):
-            stable, last = False, n
-            message = (f"FE run diverged at t = {t_all[n]:.4g} s: |tip deflection| = "
+            # state n is the first bad one: the step from n - 1 diverged; keep what came before
+            stable, last = False, max(n - 1, 0)
+            message = (f"FE run diverged at t = {t_all[last]:.4g} s: |tip deflection| = "
                        f"{abs(tip):.3g} m exceeds the link length {cfg.beam.length_m:g} m "
                        f"(or is not finite); series kept up to there")
+            break
+        if n % 200 == 0 and n and interrupt.requested() is not None:
+            interrupted, last = True, n
+            message = f"interrupted at t = {t_all[n]:.4g} s; series kept up to there"
             break
         if n == n_steps:
             break
@@ -215,7 +221,7 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
     x_nodes = model.mesh.nodes_m
     xy = np.stack([np.broadcast_to(x_nodes, w_nodes.shape), w_nodes], axis=-1)
     out.update(frame_t_s=np.asarray(frames_t), frame_nodes_hub_m=xy, stable=stable,
-               message=message, patch_spans_m=cfg.patch_intervals(),
+               message=message, interrupted=interrupted, patch_spans_m=cfg.patch_intervals(),
                info={"fe_modes": m, "fe_elements": model.mesh.n_elements,
                      "omega_max_rad_s": float(md.omega[-1]),
                      "saturation_patterns": len(cache)})

@@ -41,7 +41,7 @@ import numpy as np
 
 from .. import chain
 from .._mujoco import mujoco
-from . import _kernels
+from . import _kernels, interrupt
 from .maneuver import Profile
 from .result import Trajectory
 
@@ -91,6 +91,9 @@ def prepare(cfg, law):
     model = copy.copy(model)  # a deep copy of the mjModel: prepare edits it below
     model.opt.timestep = cfg.sim.timestep_s
     _skip_unused_stages(model)
+    # MuJoCo's auto-reset puts a blown-up state back to the initial one, after which the run
+    # looks sane: off, so that a divergence shows in the state (first_bad_state).
+    model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)
     sig = chain.ChainSignals(model)
     c = info.moment_constant_nm_per_v
     for i, aid in enumerate(sig.pzt_actuator_ids):
@@ -160,7 +163,7 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
     force = np.zeros((n_steps + 1, model.nu))
     v_l = np.zeros((n_steps + 1, len(pz)))
     qacc_hub = np.zeros(n_steps + 1)
-    stable, message, last = True, "", n_steps
+    stable, message, last, interrupted = True, "", n_steps, False
     # The loop is the run's hot path (scripts/bench.py): compiled where Numba is there
     # (flexsim.run._kernels), else in Python with views of MjData bound once. Either way nothing is done
     # in it that can be done afterwards (energies, shapes, signals come from the states).
@@ -195,11 +198,17 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
                     v_l[k] = l_part(data, force[k, pz])
                 if prescribed:
                     qacc_hub[k] = data.qacc[hub_dof]
-        n = end
-        if not np.all(np.isfinite(d_qvel)) or np.max(np.abs(d_qpos[hq])) > 1.0:
-            stable, last = False, end - 1
-            message = (f"MuJoCo run diverged at t = {t_all[last]:.4g} s: a hinge angle exceeds "
-                       f"1 rad or the state is not finite; series kept up to there")
+        n0, n = n, end
+        bad = first_bad_state(qpos[n0:end], qvel[n0:end], d_qpos, d_qvel,
+                              qvel[n0 - 1] if n0 else None, hq, h, data.warning)
+        if bad is not None:
+            stable, last = False, max(n0 + bad[0] - 1, 0)
+            message = (f"MuJoCo run diverged at t = {last * h:.4g} s: {bad[1]}; series kept up "
+                       f"to there")
+            break
+        if interrupt.requested() is not None:
+            interrupted, last = True, end - 1
+            message = f"interrupted at t = {last * h:.4g} s; series kept up to there"
             break
         if progress is not None and end % PROGRESS_EVERY == 0:
             progress(PROGRESS_EVERY)
@@ -232,13 +241,51 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
         "hub_power_w": thd * torque, "pzt_power_w": c * np.sum(volt * a_sig, axis=1),
         "hub_spring_rate_w": kp * dth * (thd - th_d1[sl]),
         "frame_t_s": t[fi], "frame_nodes_hub_m": planar_nodes(nodes, hinge_q[fi]),
-        "stable": stable, "message": message, "patch_spans_m": cfg.patch_intervals(),
+        "stable": stable, "message": message, "interrupted": interrupted,
+        "patch_spans_m": cfg.patch_intervals(),
         "info": {"bodies": ex["info"].n_bodies, "tuned": bool(ex["info"].tuned),
                  "integrator": cfg.chain.integrator},
     }
     if sampled is not None:
         out["sensed"] = sampled.series()
     return Trajectory(**out)
+
+
+MAX_HINGE_RAD = 1.0  # a hinge bent further than this: the chain has left its model (diverged)
+# MuJoCo's warnings that the state went bad (its auto-reset is off: prepare)
+BAD_STATE_WARNINGS = (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
+                      mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADCTRL)
+
+
+def first_bad_state(log_q, log_v, q_now, v_now, v_before, hinge_q, h, warnings):
+    """The first state of a chunk that is not sane, as ``(index, reason)``, or None.
+
+    The chunk's states are the logged ``log_q`` (k, nq), ``log_v`` (k, nv), then the current
+    ``q_now``, ``v_now`` (index k); ``v_before`` is the velocity logged before the chunk (None at
+    t = 0). A state is not sane when it is not finite, bends a hinge (``hinge_q`` indices) more
+    than :data:`MAX_HINGE_RAD`, or was reached by an acceleration MuJoCo calls bad (above
+    ``mujoco.mjMAXVAL``: ``|dv| > h mjMAXVAL``; with the auto-reset off MuJoCo integrates it, so
+    it shows in the next state). MuJoCo's bad-state ``warnings`` counters (``data.warning``)
+    mark the current state where the logs show nothing. The run's divergence time is the start
+    of the step that led to the first such state."""
+    q = np.vstack([log_q, q_now])
+    v = np.vstack([log_v, v_now])
+    with np.errstate(all="ignore"):
+        jump = np.abs(np.diff(v if v_before is None else np.vstack([v_before, v]), axis=0))
+        if v_before is None:
+            jump = np.vstack([np.zeros((1, v.shape[1])), jump])
+        reasons = ((~(np.isfinite(q).all(axis=1) & np.isfinite(v).all(axis=1)),
+                    "the state is not finite"),
+                   ((jump > h * mujoco.mjMAXVAL).any(axis=1),
+                    f"an acceleration exceeds MuJoCo's limit {mujoco.mjMAXVAL:g}"),
+                   ((np.abs(q[:, hinge_q]) > MAX_HINGE_RAD).any(axis=1),
+                    f"a hinge angle exceeds {MAX_HINGE_RAD:g} rad"))
+    firsts = [(int(np.argmax(mask)), why) for mask, why in reasons if mask.any()]
+    if firsts:
+        return min(firsts, key=lambda f: f[0])
+    if any(warnings[w].number for w in BAD_STATE_WARNINGS):
+        return len(q) - 1, "MuJoCo warned of a bad state"
+    return None
 
 
 def _skip_unused_stages(model) -> None:

@@ -40,6 +40,7 @@ class Trajectory:
     message: str
     info: dict
     sensed: dict = field(default_factory=dict)  # the experiment's sampled series, if any
+    interrupted: bool = False  # stopped by a signal (flexsim.run.interrupt) before its end
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -88,7 +89,8 @@ class Result(Trajectory):
             "settling_time_s": m.settling_time_s, "settle_band_m": m.settle_band_m,
             "slew_end_s": m.slew_end_s, "max_voltage_v": m.max_voltage_v,
             "pzt_effort_v2s": m.pzt_effort_v2s, "saturated_fraction": m.saturated_fraction,
-            "stable": self.stable, "message": self.message, "info": self.info,
+            "stable": self.stable, "message": self.message, "interrupted": self.interrupted,
+            "info": self.info,
         })
 
     def columns(self) -> dict[str, np.ndarray]:

@@ -42,7 +42,7 @@ import numpy as np
 
 from controllers import CONTROLLERS, PztFeedback
 
-from . import maneuver
+from . import interrupt, maneuver
 from .metrics import compute
 from .result import Result, Trajectory
 from ..link import block_force_per_volt
@@ -101,7 +101,8 @@ def simulate(cfg, controller="composite", model="mujoco", *, timestep_s=None, du
         bar = tqdm(total=n_steps, desc=f"{model} {law.name}", unit="step", file=sys.stderr,
                    leave=False, mininterval=0.5)
     try:
-        raw = backend.run(cfg, law, profile, progress=bar.update if bar else None, **extra)
+        with interrupt.stoppable():  # a signal now stops the loop at its next chunk
+            raw = backend.run(cfg, law, profile, progress=bar.update if bar else None, **extra)
     finally:
         if bar is not None:
             bar.close()
@@ -134,4 +135,5 @@ def _result(cfg, law, model, profile, raw: Trajectory) -> Result:
         frame_nodes_hub_m=raw.frame_nodes_hub_m, patch_spans_m=list(raw.patch_spans_m),
         metrics=metrics, stable=stable, message=message, info=dict(raw.info),
         scenario="experiment" if raw.sensed else "ideal", sensed=raw.sensed,
+        interrupted=raw.interrupted,
     )
