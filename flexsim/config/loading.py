@@ -25,6 +25,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from .files import read_text
 from .schema import LIST_SECTIONS, SECTIONS, Config, ConfigError, _check_layout
 
 _PACKAGE = resources.files(__package__)
@@ -118,20 +119,37 @@ def apply_override(data: dict, assignment: str) -> dict:
     value = _parse_value(text.strip())
     data = _merge(data, {})
     node: Any = data
-    for i, key in enumerate(keys[:-1]):
+    if any(not k.strip() for k in keys):
+        raise ConfigError(f"--set {assignment!r}: expected section.key=value (an empty name)")
+    for i, key in enumerate(keys):
         here = ".".join(keys[: i + 1])
+        last = i == len(keys) - 1
         if isinstance(node, list):
             if not key.isdigit() or int(key) >= len(node):
-                raise ConfigError(f"--set {path}: {here} is not a patch index (0..{len(node) - 1})")
-            node[int(key)] = dict(node[int(key)])
-            node = node[int(key)]
-        else:
-            if key not in node:
+                raise ConfigError(f"--set {path}: {here} is not a patch index "
+                                  + (f"(0..{len(node) - 1})" if node else "(there are no patches)"))
+            if last:
+                if not isinstance(value, dict):
+                    raise ConfigError(f"--set {path}={text.strip()}: a patch is a table of keys, "
+                                      f"such as {{start_m = 0.5, k_A = 1000.0}}")
+                node[int(key)] = value
+            else:
+                node[int(key)] = dict(node[int(key)])
+                node = node[int(key)]
+        elif isinstance(node, dict):
+            if last:
+                node[key] = value
+            elif key not in node:
                 known = list(SECTIONS) + list(LIST_SECTIONS)
                 raise ConfigError(f"--set {path}: unknown section '{here}'{_suggest(key, known)}")
-            node[key] = list(node[key]) if isinstance(node[key], list) else dict(node[key])
-            node = node[key]
-    node[keys[-1]] = value
+            else:
+                node[key] = list(node[key]) if isinstance(node[key], list) else \
+                    dict(node[key]) if isinstance(node[key], dict) else node[key]
+                node = node[key]
+        else:
+            parent = ".".join(keys[:i])
+            raise ConfigError(f"--set {path}: {parent} is a value ({node!r}), not a section; "
+                              f"use --set {parent}=VALUE")
     return data
 
 
@@ -162,16 +180,20 @@ def _resolve(path):
 
 
 def read_toml(path) -> dict:
-    """The TOML table of the file (or resource) at ``path``."""
-    p = Path(path) if isinstance(path, str) else path
+    """The TOML table of the file (or resource) at ``path``; any unreadable file, bad encoding
+    or bad TOML is one :class:`ConfigError` line (:func:`flexsim.config.files.read_text`)."""
+    where = f"--config {str(path)!r}"
     try:
-        with p.open("rb") as fh:
-            return tomllib.load(fh)
-    except FileNotFoundError:
-        raise ConfigError(f"--config {str(p)!r}: no such file, nor a preset of that name "
-                          f"(presets: {', '.join(presets())})") from None
+        text = read_text(path, where)
+    except ConfigError as e:
+        if "no such file" in str(e):
+            raise ConfigError(f"{where}: no such file, nor a preset of that name "
+                              f"(presets: {', '.join(presets())})") from None
+        raise
+    try:
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
-        raise ConfigError(f"--config {str(p)!r}: not valid TOML ({e})") from None
+        raise ConfigError(f"{where}: not valid TOML ({e})") from None
 
 
 def _anchor_files(table: dict, source) -> dict:

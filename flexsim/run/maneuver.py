@@ -18,12 +18,14 @@ Mode (``[maneuver] mode``) is not used here: "pd" means the hub PD (2.39) tracks
 from __future__ import annotations
 
 import csv
+import io
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from ..config import ConfigError
+from ..config.files import read_text
 
 TRAPEZOID_RAMP_FRACTION = 1.0 / 3.0
 
@@ -111,10 +113,9 @@ def read_table(path: str | Path):
     p = Path(path)
     where = f"maneuver.file = {str(p)!r}"
     try:
-        with open(p, newline="") as fh:
-            rows = list(csv.DictReader(fh))
-    except FileNotFoundError:
-        raise ConfigError(f"{where}: no such file") from None
+        rows = list(csv.DictReader(io.StringIO(read_text(path, where), newline="")))
+    except csv.Error as e:
+        raise ConfigError(f"{where}: not a readable CSV ({e})") from None
     if not rows or not {"t_s", "theta_rad"} <= set(rows[0]):
         raise ConfigError(f"{where}: needs a header row with columns t_s,theta_rad")
     try:
