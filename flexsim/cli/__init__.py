@@ -11,21 +11,32 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import logging
 import pkgutil
 import sys
 
 from ..config import ConfigError
-from . import commands
+from ..output.files import OutputError
+from . import commands, signals
 from .args import UsageError, add_config_arguments, config_from_args
 
 __all__ = ["UsageError", "add_config_arguments", "build_parser", "config_from_args", "main"]
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with its errors on one line (``flexsim simulate: error: ...``), as every other
+    bad input; ``--help`` still shows the usage."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="flexsim",
         description="Slewing flexible link with PZT vibration control: MuJoCo chain and FE model.")
-    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND",
+                                parser_class=_Parser)
     for info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda m: m.name):
         module = importlib.import_module(f"{commands.__name__}.{info.name}")
         p = sub.add_parser(info.name.replace("_", "-"), help=module.HELP, description=module.HELP)
@@ -36,12 +47,28 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
-    try:
-        return int(args._run(args) or 0)
-    except (ConfigError, UsageError) as e:
-        print(f"flexsim {args.command}: error: {e}", file=sys.stderr)
-        return 2
+    """Run one command. Exit status: 0 done; 1 the run failed (not stable, a write failed);
+    2 bad input (one line naming the flag or key); 128 + N stopped by signal N (130 SIGINT,
+    143 SIGTERM). Never a traceback for any of these."""
+    # MuJoCo's own warnings (a bad acceleration) would print beside flexsim's one line saying
+    # where the run diverged (flexsim.run.mujoco_run.first_bad_state).
+    logging.getLogger("absl").setLevel(logging.ERROR)
+    command = "flexsim"
+    with signals.handled():
+        try:
+            args = build_parser().parse_args(argv)
+            command = f"flexsim {args.command}"
+            return int(args._run(args) or 0)
+        except (ConfigError, UsageError, OutputError) as e:
+            print(f"{command}: error: {e}", file=sys.stderr)
+            return 2
+        except OSError as e:  # a file operation that failed after the checks (a full disk)
+            where = f" {str(e.filename)!r}:" if e.filename else ""
+            print(f"{command}: error:{where} {e.strerror or e}", file=sys.stderr)
+            return 1
+        except signals.Interrupted as e:
+            print(f"{command}: {e}; stopped before any output was complete", file=sys.stderr)
+            return signals.exit_status(e.signum)
 
 
 if __name__ == "__main__":

@@ -43,6 +43,8 @@ import uuid
 
 import numpy as np
 
+from .files import atomic
+
 APP_ID = "flexsim"
 LOG_RATE_HZ = 50.0  # series; 10 runs x 40 s stay under 15 MB (docs/playback.md)
 FRAME_RATE_HZ = 25.0  # 3D frames (at most the log rate and the run's own 50 Hz)
@@ -565,11 +567,17 @@ def blueprint(results, *, log_all: bool = False, active_tab: int | str | None = 
 def write_rrd(path, results, cfg, recording_id: str | None = None, *,
               log_rate_hz: float = LOG_RATE_HZ, log_all: bool = False) -> str:
     """Write every run of ``results`` into one recording saved at ``path``; returns its
-    recording id (``recording_id``, or a fresh one from :func:`new_recording_id`)."""
-    import rerun as rr
-
+    recording id (``recording_id``, or a fresh one from :func:`new_recording_id`). The file
+    appears at ``path`` only once complete (:func:`flexsim.output.files.atomic`)."""
     if not log_rate_hz > 0:
         raise ValueError(f"log_rate_hz = {log_rate_hz!r}: must be > 0 (Hz)")
+    with atomic(path) as tmp:
+        return _write_rrd(tmp, results, cfg, recording_id, log_rate_hz, log_all)
+
+
+def _write_rrd(path, results, cfg, recording_id, log_rate_hz, log_all) -> str:
+    import rerun as rr
+
     rid = recording_id or new_recording_id()
     rec = rr.RecordingStream(APP_ID, recording_id=rid, send_properties=False)
     rec.save(str(path), default_blueprint=blueprint(results, log_all=log_all))

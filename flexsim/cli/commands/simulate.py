@@ -3,12 +3,16 @@
 from __future__ import annotations
 
 import json
+import signal
 import sys
 
 from controllers import CONTROLLERS
 
+from ...output.files import atomic, check_distinct, check_file
+from ...run import interrupt
 from ...run.simulate import MODELS, SCENARIOS, simulate
 from ..args import UsageError, config_from_args
+from ..signals import exit_status
 
 HELP = "simulate one slew (hub PD + PZT control) and print its metrics"
 
@@ -52,14 +56,16 @@ def run(args) -> int:
         raise UsageError(f"--log-rate-hz {args.log_rate_hz:g}: must be > 0")
     if args.scenario == "experiment" and args.model != "mujoco":
         raise UsageError(f"--scenario experiment needs --model mujoco, not {args.model!r}")
+    outputs = check_outputs(csv=args.csv, rrd=args.rrd)  # before the run, not after it
     res = simulate(cfg, args.controller, args.model, scenario=args.scenario,
                    progress=not args.json or sys.stderr.isatty())
-    if args.csv:
-        res.write_csv(args.csv)
-    if args.rrd:
+    if outputs["csv"]:
+        with atomic(outputs["csv"]) as tmp:
+            res.write_csv(tmp)
+    if outputs["rrd"]:
         from ...output.rerun import write_rrd
 
-        write_rrd(args.rrd, [res], cfg, recording_id=args.recording_id,
+        write_rrd(outputs["rrd"], [res], cfg, recording_id=args.recording_id,
                   log_rate_hz=args.log_rate_hz, log_all=args.log_all)
     if args.json:
         print(json.dumps(res.to_json()))
@@ -69,10 +75,23 @@ def run(args) -> int:
             print(f"series: {args.csv}")
         if args.rrd:
             print(f"recording: {args.rrd} (play it with: rerun --bind 127.0.0.1 {args.rrd})")
+    if res.interrupted:
+        signum = interrupt.requested() or signal.SIGINT
+        print(f"flexsim simulate: {signal.Signals(signum).name}: {res.message}", file=sys.stderr)
+        return exit_status(signum)
     if not res.stable:
         print(f"flexsim simulate: {res.message}", file=sys.stderr)
         return 1
     return 0
+
+
+def check_outputs(**flags) -> dict:
+    """``{name: Path or None}`` of the output flags given (``csv="out.csv"`` for ``--csv``),
+    each checked writable and all distinct (:mod:`flexsim.output.files`)."""
+    out = {name: None if value is None else check_file(value, f"--{name}")
+           for name, value in flags.items()}
+    check_distinct({f"--{name}": p for name, p in out.items()})
+    return out
 
 
 def summary(res) -> str:

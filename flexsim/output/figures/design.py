@@ -15,13 +15,16 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from ..files import atomic  # noqa: E402
+
 from ...analysis.design import maps  # noqa: E402
 
 
 def _save(fig, path) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110, bbox_inches="tight")
+    with atomic(path) as tmp:  # never a half-written figure under its name
+        fig.savefig(tmp, dpi=110, bbox_inches="tight", format=path.suffix[1:] or "png")
     plt.close(fig)
     return path
 

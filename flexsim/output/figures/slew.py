@@ -15,6 +15,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from ..files import atomic  # noqa: E402
+
 STYLE = {"hub": ("k", "hub PD only"), "L": ("tab:orange", "L-type"),
          "A": ("tab:blue", "A-type"), "composite": ("tab:green", "composite")}
 
@@ -92,7 +94,8 @@ def model_agreement(mj, fe, path) -> Path:
 def _save(fig, path) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
+    with atomic(path) as tmp:  # never a half-written figure under its name
+        fig.savefig(tmp, dpi=110, format=path.suffix[1:] or "png")
     plt.close(fig)
     return path
 
