@@ -43,13 +43,30 @@ def run_all(jobs, n_proc: int) -> list:
             return out
         from concurrent.futures import ProcessPoolExecutor
 
-        with ProcessPoolExecutor(n_proc) as pool:
+        pool = ProcessPoolExecutor(n_proc, initializer=_worker_init)
+        try:
             futures = [pool.submit(run_case, job) for job in jobs]
             for f in futures:
                 f.add_done_callback(lambda _: bar.update())
-            return [f.result() for f in futures]
+            out = [f.result() for f in futures]
+        except BaseException:  # a signal in the parent (or a failed run): end the workers now
+            workers = list((getattr(pool, "_processes", None) or {}).values())
+            pool.shutdown(wait=False, cancel_futures=True)
+            for proc in workers:
+                proc.terminate()
+            raise
+        pool.shutdown()
+        return out
     finally:
         bar.close()
+
+
+def _worker_init() -> None:
+    """Workers leave SIGINT to the parent (a Ctrl-C reaches the whole process group), which
+    stops them; else each would print its own KeyboardInterrupt traceback."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def summarise(results) -> list[dict]:

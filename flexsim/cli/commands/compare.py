@@ -12,10 +12,10 @@ from __future__ import annotations
 
 import json
 import os
-from pathlib import Path
 
 from ...analysis import comparison
 from ...config import load
+from ...output.files import check_file, check_folder
 from ..args import L_TYPE_PRESET, UsageError, config_from_args
 from .simulate import add_rrd_arguments
 
@@ -50,8 +50,8 @@ def run(args) -> int:
     if bad or not models:
         raise UsageError(f"--models {args.models!r}: must be a comma list of mujoco, fe")
     cfg, todo = cases(args)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = check_folder(args.out, "--out")  # before the runs, not after them
+    rrd_path = check_file(out / "compare.rrd", "--out")
     if args.jobs < 1:
         raise UsageError(f"--jobs {args.jobs}: must be >= 1")
     if not args.log_rate_hz > 0:
@@ -63,7 +63,6 @@ def run(args) -> int:
     from ...output.rerun import write_rrd
 
     figures = comparison_figures(results, out)
-    rrd_path = out / "compare.rrd"
     write_rrd(rrd_path, results, cfg, recording_id=args.recording_id,
               log_rate_hz=args.log_rate_hz, log_all=args.log_all)
     if args.json:

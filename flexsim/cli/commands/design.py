@@ -5,12 +5,12 @@ from __future__ import annotations
 import json
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
 from ...analysis.design import maps, report
 from ...output.figures import design as design_figures
+from ...output.files import atomic, check_folder
 from ..args import UsageError, config_from_args
 
 HELP = "feasibility maps of one PZT patch over positions and gains, best gains, joint 3-patch design"
@@ -56,6 +56,7 @@ def _check(args, cfg) -> np.ndarray | None:
 def run(args) -> int:
     cfg = config_from_args(args)
     positions = _check(args, cfg)
+    out = check_folder(args.out, "--out") if args.out is not None else None  # before the work
     t0 = time.perf_counter()
     dm = maps.design_map(cfg, positions, args.gain_max, args.grid, args.modes,
                          retained=max(12, args.modes + 2), chatter_tol=args.chatter_tol)
@@ -79,10 +80,10 @@ def run(args) -> int:
                           "chatter_tol": dm.chatter_tol, "retained_modes": dm.retained_modes,
                           "eig_fraction": dm.eig_fraction, "map_s": t_map,
                           "total_s": time.perf_counter() - t0}
-    if args.out:
-        out = Path(args.out)
+    if out is not None:
         design_figures.write_figures(dm, out, designs=designs or None)
-        (out / "design.json").write_text(json.dumps(result, indent=1))
+        with atomic(out / "design.json") as tmp:
+            tmp.write_text(json.dumps(result, indent=1))
     if args.json:
         print(json.dumps(result))
         return 0

@@ -10,6 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ...chain import link_xml, scene_xml
+from ...output.files import atomic, check_file
 from ..args import UsageError, config_from_args
 
 HELP = "write the MuJoCo chain as MJCF (--out PATH; --scene adds scene.xml beside it)"
@@ -24,18 +25,17 @@ def add_arguments(p) -> None:
 
 
 def write(cfg, out: Path, tuned: bool | None = None, scene: bool = False) -> list[Path]:
-    """Write the link to ``out`` (and ``scene.xml`` beside it); returns the paths written."""
+    """Write the link to ``out`` (and ``scene.xml`` beside it); returns the paths written.
+    Both paths are checked before the model is built; each file appears whole or not at all."""
     if scene and out.name == "scene.xml":
         raise UsageError(f"--out {str(out)!r}: with --scene the link needs another name than scene.xml")
-    if not out.parent.is_dir():
-        raise UsageError(f"--out {str(out)!r}: folder {str(out.parent)!r} does not exist")
-    out.write_text(link_xml(cfg, tuned))
-    written = [out]
-    if scene:
-        path = out.parent / "scene.xml"
-        path.write_text(scene_xml(out.name))
-        written.append(path)
-    return written
+    out = check_file(out, "--out")
+    paths = [out] + ([check_file(out.parent / "scene.xml", "--scene")] if scene else [])
+    texts = [link_xml(cfg, tuned)] + ([scene_xml(out.name)] if scene else [])
+    for path, text in zip(paths, texts):
+        with atomic(path) as tmp:
+            tmp.write_text(text)
+    return paths
 
 
 def run(args) -> int:
