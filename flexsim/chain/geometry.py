@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..config import ConfigError
+from ..config.schema import PATCH_EDGE_TOL
 from ..link import layers, pieces
 
 LAYOUTS = ("midpoints", "nodes")
@@ -37,7 +38,7 @@ def segment_nodes(link, bodies: int, layout: str = "midpoints") -> np.ndarray:
     shorter than h (``midpoints``: shorter than h) gives shorter segments.
     """
     length, n = link.beam.length_m, bodies
-    tol = 1e-9 * length
+    tol = PATCH_EDGE_TOL * length  # the configuration's tolerance: edges it accepts as touching merge
     h = length / n
     if layout not in LAYOUTS:
         raise ValueError(f"layout = {layout!r}: must be one of {LAYOUTS}")

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..config.schema import PATCH_EDGE_TOL
 from ..link import compliance, moment_compliance
 from .geometry import hinge_regions
 
@@ -43,7 +44,7 @@ def patch_weights(link, nodes: np.ndarray, stiffness: np.ndarray) -> np.ndarray:
     regions[-1, 1] = nodes[-1]
     x = nodes[:-1]
     length = link.beam.length_m
-    tol = 1e-12 * length
+    tol = PATCH_EDGE_TOL * length
     w = np.zeros((len(link.patches), len(x)))
     for i, (s, e) in enumerate(link.patch_intervals()):
         w0 = np.array([stiffness[j] * compliance(link, a, b, patch=i)
@@ -60,6 +61,6 @@ def patch_hinges(link, nodes: np.ndarray) -> np.ndarray:
     """(N,) bool: hinges whose region lies wholly inside a patch. The tuning leaves their
     stiffness at the bar-chain value ``EI_patch / region length``, so their tendon weight stays
     exactly 1 and the patch's local compliance exactly FE's."""
-    tol = 1e-12 * link.beam.length_m
+    tol = PATCH_EDGE_TOL * link.beam.length_m
     return np.array([any(a >= s - tol and b <= e + tol for s, e in link.patch_intervals())
                      for a, b in hinge_regions(nodes)], bool)

@@ -26,7 +26,8 @@ from pathlib import Path
 from typing import Any
 
 from .files import read_text
-from .schema import LIST_SECTIONS, SECTIONS, Config, ConfigError, _check_layout
+from .schema import (LIST_SECTIONS, SECTIONS, Config, ConfigError, _check_layout, _check_rules,
+                     _snap_edges)
 
 _PACKAGE = resources.files(__package__)
 DEFAULTS = _PACKAGE / "defaults.toml"
@@ -167,8 +168,9 @@ def from_dict(data: dict) -> Config:
         if not isinstance(items, list):
             raise ConfigError(f"{name} = {items!r}: expected a list of tables ([[{name}]])")
         kwargs[name] = tuple(_build(cls, f"{name}[{i}]", t) for i, t in enumerate(items))
-    cfg = Config(**kwargs)
+    cfg = _snap_edges(Config(**kwargs))
     _check_layout(cfg)
+    _check_rules(cfg)
     return cfg
 
 

@@ -46,6 +46,27 @@ def at_least(lo: int) -> Callable[[int], str | None]:
     return check
 
 
+def int_between(lo: int, hi: int, why: str) -> Callable[[int], str | None]:
+    def check(v: int) -> str | None:
+        return None if lo <= v <= hi else f"an integer in [{lo}, {hi}] ({why})"
+
+    return check
+
+
+def in_range(lo: float, hi: float, why: str) -> Callable[[float], str | None]:
+    def check(v: float) -> str | None:
+        return None if math.isfinite(v) and lo <= v <= hi else f"a number in [{lo:g}, {hi:g}] ({why})"
+
+    return check
+
+
+def above(lo: float, why: str) -> Callable[[float], str | None]:
+    def check(v: float) -> str | None:
+        return None if math.isfinite(v) and v > lo else f"a finite number > {lo:g} ({why})"
+
+    return check
+
+
 def one_of(*choices: str) -> Callable[[str], str | None]:
     def check(v: str) -> str | None:
         return None if v in choices else "one of " + ", ".join(repr(c) for c in choices)
@@ -55,6 +76,13 @@ def one_of(*choices: str) -> Callable[[str], str | None]:
 
 def anything(v: Any) -> str | None:
     return None
+
+
+MAX_BODIES = 300  # sim.bodies: see Sim.bodies
+MAX_FE_ELEMENTS = 1000  # sim.fe_elements: the clamped eigenproblem takes ~16 s at 1000 (O(N^3))
+# Patch edges closer than this (relative to beam.length_m) are one point: the configuration's
+# overlap and end checks and the chain's segment layout (flexsim.chain.geometry) use this one value.
+PATCH_EDGE_TOL = 1e-9
 
 
 def _f(check: Callable, doc: str = "", **kw) -> Any:
@@ -74,7 +102,8 @@ class Beam:
     youngs_modulus_pa: float = _f(positive)
     density_kg_m3: float = _f(positive)
     structural_damping_ratio: float = _f(
-        nonnegative, "damping ratio of clamped mode 1, stiffness-proportional (C = beta K, "
+        in_range(0.0, 1.0, "1 is critical damping of mode 1; higher modes are damped more"),
+        "damping ratio of clamped mode 1, stiffness-proportional (C = beta K, "
         "beta = 2 zeta / omega_1): zeta_k = zeta omega_k / omega_1; 0 = none")
 
 
@@ -130,8 +159,12 @@ class Maneuver:
 class Sim:
     duration_s: float = _f(positive)
     timestep_s: float = _f(positive)
-    bodies: int = _f(at_least(2), "rigid bodies in the MuJoCo chain")
-    fe_elements: int = _f(at_least(1), "FE mesh: maximum element length is length_m / fe_elements")
+    bodies: int = _f(int_between(2, MAX_BODIES, "the chain's MJCF nests one body in the next "
+                                 "and 500 overflow its serialiser; tuning grows as N^3"),
+                     "rigid bodies in the MuJoCo chain")
+    fe_elements: int = _f(int_between(1, MAX_FE_ELEMENTS, "dense FE matrices of 2 N DOFs; "
+                                      "80 converge modes 1-6 to 1e-6"),
+                          "FE mesh: maximum element length is length_m / fe_elements")
     fe_modes: int = _f(at_least(1), "clamped modes kept by the FE time-domain model (run.fe_run)")
     settle_band_m: float = _f(positive, "settling band on |tip deflection| (metrics)")
 
@@ -183,7 +216,7 @@ class Actuation:
         nonnegative, "the experiment's hub-only vibration died out in this time (section 5.3); "
         "sets the experiment's beam.structural_damping_ratio; 0 = keep the beam's")
     hub_only_decay_factor: float = _f(
-        positive, "the amplitude ratio that 'died out' is read as (assumed)")
+        above(1.0, "a decay; 1 or less would need negative damping"), "the amplitude ratio that 'died out' is read as (assumed)")
 
 
 @dataclass(frozen=True)
@@ -204,7 +237,7 @@ class Config:
 
     def with_patches(self, patches) -> "Config":
         """A copy with another patch list (validated like a loaded one)."""
-        cfg = replace(self, patches=tuple(patches))
+        cfg = _snap_edges(replace(self, patches=tuple(patches)))
         _check_layout(cfg)
         return cfg
 
@@ -222,10 +255,27 @@ SECTIONS: dict[str, type] = {
 LIST_SECTIONS: dict[str, type] = {"patches": Patch}
 
 
+def _snap_edges(cfg: Config) -> Config:
+    """``cfg`` with every patch start that lies within :data:`PATCH_EDGE_TOL` of the previous
+    patch's end moved onto it (a start typed as 0.26 after a patch ending at 0.21 + 0.05), so
+    that two edges are either one point, exactly, or apart by more than the tolerance that the
+    chain and the FE mesh merge by; else a 1e-10 m sliver became a segment of its own (a failed
+    tuning) or a duplicated MJCF name."""
+    tol = PATCH_EDGE_TOL * cfg.beam.length_m
+    length = cfg.pzt.length_m
+    patches = list(cfg.patches)
+    order = sorted(range(len(patches)), key=lambda i: patches[i].start_m)
+    for i, j in zip(order, order[1:]):
+        end = patches[i].start_m + length
+        if patches[j].start_m != end and abs(patches[j].start_m - end) <= tol:
+            patches[j] = replace(patches[j], start_m=end)
+    return replace(cfg, patches=tuple(patches)) if patches != list(cfg.patches) else cfg
+
+
 def _check_layout(cfg: Config) -> None:
     """Patches must lie on the beam and must not overlap one another."""
     length = cfg.beam.length_m
-    tol = 1e-12 * length
+    tol = PATCH_EDGE_TOL * length
     for i, (a, b) in enumerate(cfg.patch_intervals()):
         if b > length + tol:
             raise ConfigError(
@@ -238,3 +288,21 @@ def _check_layout(cfg: Config) -> None:
             raise ConfigError(
                 f"patches[{j}].start_m = {iv[j][0]!r}: overlaps patches[{i}] "
                 f"([{iv[i][0]:.4g}, {iv[i][1]:.4g}] m); must be >= {iv[i][1]:.6g}")
+
+
+def _check_rules(cfg: Config) -> None:
+    """Rules across fields: what each field's own check cannot see."""
+    s = cfg.sensing
+    if s.filter_order > 0 and not s.filter_cutoff_hz < 0.5 * s.sample_rate_hz:
+        raise ConfigError(
+            f"sensing.filter_cutoff_hz = {s.filter_cutoff_hz!r}: must be below the Nyquist "
+            f"frequency sensing.sample_rate_hz / 2 = {0.5 * s.sample_rate_hz:g} Hz")
+    if s.differentiator_taps <= s.differentiator_order:
+        raise ConfigError(
+            f"sensing.differentiator_taps = {s.differentiator_taps}: must be > "
+            f"sensing.differentiator_order = {s.differentiator_order} (a degree-"
+            f"{s.differentiator_order} fit needs {s.differentiator_order + 1} samples)")
+    if cfg.sim.duration_s < cfg.sim.timestep_s:
+        raise ConfigError(
+            f"sim.duration_s = {cfg.sim.duration_s!r}: shorter than one step (sim.timestep_s = "
+            f"{cfg.sim.timestep_s!r}); must be >= {cfg.sim.timestep_s!r}")

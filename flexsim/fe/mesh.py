@@ -10,6 +10,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..config.schema import PATCH_EDGE_TOL
+
 
 @dataclass(frozen=True)
 class Mesh:
@@ -42,7 +44,7 @@ def build_mesh(length_m: float, intervals, max_element_m: float) -> Mesh:
     """
     if not max_element_m > 0:
         raise ValueError(f"max_element_m = {max_element_m!r}: must be > 0")
-    tol = 1e-12 * length_m
+    tol = PATCH_EDGE_TOL * length_m  # edges the configuration accepts as touching merge
     breaks = sorted({0.0, float(length_m), *(float(x) for iv in intervals for x in iv)})
     merged = [breaks[0]]
     for x in breaks[1:]:

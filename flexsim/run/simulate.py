@@ -45,6 +45,8 @@ from controllers import CONTROLLERS, PztFeedback
 from . import interrupt, maneuver
 from .metrics import compute
 from .result import Result, Trajectory
+from ..config import ConfigError
+from ..config.limits import check_memory, memory_limit_bytes
 from ..link import block_force_per_volt
 
 MODELS = ("mujoco", "fe")
@@ -83,6 +85,7 @@ def simulate(cfg, controller="composite", model="mujoco", *, timestep_s=None, du
                        duration_s=duration_s or sim.duration_s)
         cfg = _replace(cfg, sim=sim)
     law = law_for(cfg, controller)
+    check_run(cfg, law, model)
     profile = maneuver.build(cfg)
     extra = {}
     if scenario == "experiment":
@@ -107,6 +110,41 @@ def simulate(cfg, controller="composite", model="mujoco", *, timestep_s=None, du
         if bar is not None:
             bar.close()
     return _result(cfg, law, model, profile, raw)
+
+
+# Floats kept per step beyond the state: the logged forces, V_L, hub qacc and the ~20 series
+# of a Result (hub, tip, energies, powers; A, L, V and force per patch), with NumPy's
+# temporaries while they are derived (a factor 2, measured on the default run's peak).
+_SERIES_PER_STEP = 20
+_PER_PATCH_PER_STEP = 6
+_TEMPORARIES = 2.0
+
+
+def run_bytes(cfg, model: str) -> float:
+    """Estimated peak memory (bytes) of one run's series: steps x (state + series) x 8 bytes."""
+    n_steps = cfg.sim.duration_s / cfg.sim.timestep_s + 1
+    p = len(cfg.patches)
+    if model == "mujoco":
+        state = 2 * (cfg.sim.bodies + 1) + 1 + p  # qpos, qvel, actuator forces
+    else:
+        state = 2 * (cfg.sim.fe_modes + 1)
+    return _TEMPORARIES * 8.0 * n_steps * (state + _SERIES_PER_STEP + _PER_PATCH_PER_STEP * p)
+
+
+def check_run(cfg, law: PztFeedback, model: str) -> None:
+    """Refuse, with one :class:`~flexsim.config.ConfigError` line, a run that cannot mean what
+    it says: a PZT law on a link without patches (it would run the hub-only slew under the
+    law's name), or a window whose series would not fit in memory
+    (:func:`flexsim.config.limits.check_memory`)."""
+    if law.name != "hub" and not cfg.patches:
+        raise ConfigError(f"patches = []: the {law.name} controller needs at least one PZT patch "
+                          f"(use --controller hub for the bare link)")
+    need = run_bytes(cfg, model)
+    steps = cfg.sim.duration_s / cfg.sim.timestep_s
+    fits = cfg.sim.duration_s * memory_limit_bytes() / need
+    check_memory(need, f"sim.duration_s = {cfg.sim.duration_s:g} at sim.timestep_s = "
+                       f"{cfg.sim.timestep_s:g} ({steps:.3g} steps, {model} model)",
+                 f"use sim.duration_s <= {fits:.3g} s at this step")
 
 
 def _result(cfg, law, model, profile, raw: Trajectory) -> Result:
