@@ -1,0 +1,138 @@
+"""SIGINT/SIGTERM during a run and two processes writing one path (issue 18, item 2): the run
+stops at its next chunk, writes what it simulated (a valid CSV and .rrd), prints one line and
+exits 128 + the signal; concurrent writers leave one complete, valid file."""
+
+import csv
+import json
+import os
+import select
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+from flexsim.cli import main
+from flexsim.run import interrupt
+
+FLEXSIM = [sys.executable, "-m", "flexsim"]
+ENV = {**os.environ, "MUJOCO_GL": "egl"}
+
+
+def _rows(path: Path) -> list[list[str]]:
+    with open(path, newline="") as fh:
+        rows = list(csv.reader(fh))
+    assert len({len(r) for r in rows}) == 1, "rows of different lengths: a mixed or cut file"
+    return rows
+
+
+def _verify_rrd(path: Path) -> None:
+    from rerun.chunk import RrdReader
+
+    assert list(RrdReader(str(path)).store().stream())
+    rerun = Path(sys.executable).with_name("rerun")
+    if rerun.exists():
+        out = subprocess.run([str(rerun), "rrd", "verify", str(path)], capture_output=True,
+                             text=True, timeout=120)
+        assert out.returncode == 0, out.stderr
+
+
+def _wait_for(proc, text: str, timeout_s: float = 180.0) -> str:
+    """Read proc's stderr until ``text`` shows (tqdm writes its bar with carriage returns)."""
+    seen, end = b"", time.monotonic() + timeout_s
+    while text.encode() not in seen:
+        assert time.monotonic() < end, f"no {text!r} on stderr in {timeout_s} s: {seen[-500:]!r}"
+        ready, _, _ = select.select([proc.stderr], [], [], 1.0)
+        if ready:
+            chunk = os.read(proc.stderr.fileno(), 4096)
+            assert chunk, f"stderr closed before {text!r}: {seen[-500:]!r}"
+            seen += chunk
+    return seen.decode(errors="replace")
+
+
+def test_sigint_during_a_long_run_keeps_the_simulated_part(tmp_path):
+    csv_path, rrd_path = tmp_path / "run.csv", tmp_path / "run.rrd"
+    proc = subprocess.Popen(FLEXSIM + ["simulate", "--set", "sim.duration_s=600",
+                                       "--csv", str(csv_path), "--rrd", str(rrd_path)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=ENV)
+    try:
+        head = _wait_for(proc, "mujoco composite")  # the progress bar: the run has begun
+        time.sleep(0.5)
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=300)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    err = head + err.decode()
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err
+    last = [ln for ln in err.replace("\r", "\n").splitlines() if ln.strip()][-1]
+    assert last.startswith("flexsim simulate: SIGINT: interrupted at t = "), last
+    t_stop = float(last.split("t = ")[1].split(" s")[0])
+    assert 0 < t_stop < 600
+    rows = _rows(csv_path)
+    assert rows[0][0] == "t_s"
+    assert float(rows[-1][0]) == pytest.approx(t_stop, rel=1e-3)
+    assert len(rows) - 1 == round(float(rows[-1][0]) / 1e-3) + 1  # every step up to there
+    _verify_rrd(rrd_path)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.csv", "run.rrd"]
+    assert f"{float(rows[-1][0]):.2f} of 600 s" in out.decode()
+
+
+def test_sigterm_in_process_gives_json_interrupted_and_143(tmp_path, capsys):
+    path = tmp_path / "run.csv"
+
+    def kill_when_running():
+        end = time.monotonic() + 120
+        while not interrupt.in_run() and time.monotonic() < end:
+            time.sleep(0.01)
+        os.kill(os.getpid(), signal.SIGTERM)
+
+    killer = threading.Thread(target=kill_when_running, daemon=True)
+    killer.start()
+    rc = main(["simulate", "--json", "--model", "fe", "--set", "sim.duration_s=300",
+               "--csv", str(path)])
+    killer.join(5)
+    out, err = capsys.readouterr()
+    assert rc == 143
+    res = json.loads(out)
+    assert res["interrupted"] is True and res["stable"] is True
+    assert 0 < res["simulated_s"] < 300
+    assert float(_rows(path)[-1][0]) == pytest.approx(res["simulated_s"])
+    assert err.strip().splitlines() == [f"flexsim simulate: SIGTERM: {res['message']}"]
+    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL  # handlers restored
+
+
+def test_signal_outside_a_run_is_one_line_and_writes_nothing(tmp_path, capsys, monkeypatch):
+    from flexsim.cli.commands import modes
+
+    def interrupted(args):
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(5)  # the handler raises here
+        return 0
+
+    monkeypatch.setattr(modes, "run", interrupted)
+    assert main(["modes"]) == 130
+    assert capsys.readouterr().err.strip().splitlines() == [
+        "flexsim modes: interrupted (SIGINT); stopped before any output was complete"]
+
+
+def test_two_processes_writing_one_path_leave_one_whole_file(tmp_path):
+    csv_path, rrd_path = tmp_path / "same.csv", tmp_path / "same.rrd"
+    procs = [subprocess.Popen(FLEXSIM + ["simulate", "--json", "--controller", c,
+                                         "--set", "sim.duration_s=1", "--csv", str(csv_path),
+                                         "--rrd", str(rrd_path)],
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=ENV)
+             for c in ("hub", "composite")]
+    outs = [p.communicate(timeout=300) for p in procs]
+    assert [p.returncode for p in procs] == [0, 0], [o[1] for o in outs]
+    rows = _rows(csv_path)
+    assert len(rows) == 1 + 1001
+    volts = {abs(float(r[rows[0].index("voltage_pzt1_v")])) for r in rows[1:]}
+    # all of one run: the hub-only run has no voltage, the composite run has
+    assert volts == {0.0} or max(volts) > 0 and sum(v == 0 for v in volts) <= 1
+    _verify_rrd(rrd_path)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["same.csv", "same.rrd"]
