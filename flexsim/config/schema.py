@@ -290,8 +290,30 @@ def _check_layout(cfg: Config) -> None:
                 f"([{iv[i][0]:.4g}, {iv[i][1]:.4g}] m); must be >= {iv[i][1]:.6g}")
 
 
+MAX_LINK_LENGTH_M = 100.0  # a slewing link, not a tower (Kane's spin-up benchmark: 10 m)
+SLENDER = 10.0  # Euler-Bernoulli beams and thin PZT layers: length >= this x thickness
+
+
 def _check_rules(cfg: Config) -> None:
-    """Rules across fields: what each field's own check cannot see."""
+    """Rules across fields: what each field's own check cannot see. The magnitude bounds keep
+    the models inside the physics they are written for (README, key table): a slender link
+    (Euler-Bernoulli), thin patches no wider than the link (the homogenised section)."""
+    b, p = cfg.beam, cfg.pzt
+    if b.length_m > MAX_LINK_LENGTH_M:
+        raise ConfigError(f"beam.length_m = {b.length_m!r}: must be <= {MAX_LINK_LENGTH_M:g} m "
+                          f"(a slewing link)")
+    if b.thickness_m * SLENDER > b.length_m:
+        raise ConfigError(f"beam.thickness_m = {b.thickness_m!r}: must be <= beam.length_m / "
+                          f"{SLENDER:g} = {b.length_m / SLENDER:g} m (a slender, Euler-Bernoulli link)")
+    if b.width_m > b.length_m:
+        raise ConfigError(f"beam.width_m = {b.width_m!r}: must be <= beam.length_m = "
+                          f"{b.length_m:g} m (a link, not a plate)")
+    if cfg.patches and p.width_m > b.width_m:
+        raise ConfigError(f"pzt.width_m = {p.width_m!r}: must be <= beam.width_m = {b.width_m:g} m "
+                          f"(a patch bonded on the link)")
+    if cfg.patches and p.thickness_m * SLENDER > p.length_m:
+        raise ConfigError(f"pzt.thickness_m = {p.thickness_m!r}: must be <= pzt.length_m / "
+                          f"{SLENDER:g} = {p.length_m / SLENDER:g} m (a thin layer)")
     s = cfg.sensing
     if s.filter_order > 0 and not s.filter_cutoff_hz < 0.5 * s.sample_rate_hz:
         raise ConfigError(

@@ -8,7 +8,11 @@ import time
 
 import numpy as np
 
+from ... import fe
 from ...analysis.design import maps, report
+from ...config import ConfigError
+from ...config.limits import check_memory, memory_limit_bytes
+from ...config.schema import PATCH_EDGE_TOL
 from ...output.figures import design as design_figures
 from ...output.files import atomic, check_folder
 from ..args import UsageError, config_from_args
@@ -43,14 +47,31 @@ def _check(args, cfg) -> np.ndarray | None:
         raise UsageError(f"--gain-max {args.gain_max}: must be a finite number > 0")
     if not (np.isfinite(args.chatter_tol) and args.chatter_tol >= 0):
         raise UsageError(f"--chatter-tol {args.chatter_tol}: must be a finite number >= 0")
-    if args.positions is None:
-        return None
-    last = cfg.beam.length_m - cfg.pzt.length_m
-    for x in args.positions:
-        if not (np.isfinite(x) and 0.0 <= x <= last + 1e-12):
-            raise UsageError(f"--positions {x}: a patch start must lie in [0, {last:.6g}] m "
-                             f"(beam.length_m - pzt.length_m)")
-    return np.asarray(args.positions, float)
+    positions = None
+    if args.positions is not None:
+        last = cfg.beam.length_m - cfg.pzt.length_m
+        for x in args.positions:
+            if not (np.isfinite(x) and 0.0 <= x <= last + PATCH_EDGE_TOL * cfg.beam.length_m):
+                raise UsageError(f"--positions {x}: a patch start must lie in [0, {last:.6g}] m "
+                                 f"(beam.length_m - pzt.length_m)")
+        positions = np.asarray(args.positions, float)
+    # The clamped one-patch model has 2 DOFs per node; the map retains modes + 2 of its modes.
+    n_dof = fe.assemble(maps.single_patch_config(cfg, 0.0)).M.shape[0]
+    if max(12, args.modes + 2) > n_dof:
+        raise UsageError(f"--modes {args.modes}: the FE model (sim.fe_elements = "
+                         f"{cfg.sim.fe_elements}) has {n_dof} modes and the map keeps --modes + 2; "
+                         f"must be <= {n_dof - 2}")
+    n_pos = len(maps.default_positions(cfg) if positions is None else positions)
+    # a, b (float), overdamped (bool) per mode and the overlap per point, twice over while the
+    # worker threads' results are copied in
+    need = 2.0 * n_pos * args.grid**2 * (17 * args.modes + 8)
+    fits = int(np.sqrt(memory_limit_bytes() / (2.0 * n_pos * (17 * args.modes + 8))))
+    try:
+        check_memory(need, f"--grid {args.grid} (x {n_pos} positions, {args.modes} modes)",
+                     f"use --grid <= {fits}")
+    except ConfigError as e:
+        raise UsageError(str(e)) from None
+    return positions
 
 
 def run(args) -> int:
