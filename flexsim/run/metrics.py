@@ -64,7 +64,8 @@ def compute(t, tip, voltage, slew_end_s: float, band_m: float, v_max: float) -> 
         tip_peak_m=float(np.max(np.abs(tip))) if len(tip) else 0.0,
         tip_peak_after_slew_m=float(np.max(np.abs(ya))) if ya.size else float("nan"),
         tip_rms_after_slew_m=rms(ta, ya) if ya.size else float("nan"),
-        settling_time_s=settling_time(t, tip, band_m),
+        # a window that ends before the slew does has not settled (it was 0.0: "in the band")
+        settling_time_s=settling_time(t, tip, band_m) if len(t) and t[-1] >= slew_end_s else None,
         settle_band_m=band_m,
         slew_end_s=slew_end_s,
         max_voltage_v=np.max(np.abs(voltage), axis=0).tolist() if len(t) else [],

@@ -22,8 +22,14 @@ def test_compare_writes_table_figures_and_one_rrd(tmp_path, capsys):
     rc = main(["compare", "--out", str(out), "--json", "--jobs", "2",
                "--set", "sim.duration_s=1.0", "--set", "maneuver.rise_time_s=0.5",
                "--recording-id", "flexsim-test-merge"])
-    assert rc == 0
-    data = json.loads(capsys.readouterr().out)
+    captured = capsys.readouterr()
+    data = json.loads(captured.out)
+    # exit 1 when a run of the table is not stable (here the 1 s window ends with composite
+    # still saturated), with one line naming it; everything is written either way
+    unstable = [f"{r['case']} ({r['model']})" for r in data["runs"] if not r["stable"]]
+    assert rc == (1 if unstable else 0)
+    if unstable:
+        assert f"not stable: {', '.join(unstable)}" in captured.err
     cases = {(r["case"], r["model"]) for r in data["runs"]}
     assert cases == {(c, m) for c in ("hub", "hub_ltype", "L", "A", "composite")
                      for m in ("mujoco", "fe")}

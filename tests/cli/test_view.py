@@ -20,6 +20,14 @@ def test_has_display():
     assert has_display({"WAYLAND_DISPLAY": "wayland-0"})
 
 
+def test_view_with_a_display_naming_no_server_prints_one_line(monkeypatch, capsys):
+    monkeypatch.setenv("DISPLAY", ":987")  # no X server listens there
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    assert main(["view"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "DISPLAY=':987' names no display server" in err[0]
+
+
 def test_view_without_display_prints_one_line(monkeypatch, capsys):
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import os
+import sys
 
 from ...analysis import comparison
 from ...config import load
@@ -76,6 +77,11 @@ def run(args) -> int:
                   f" of the hub-only peak")
         print(f"figures: {', '.join(str(f) for f in figures)}")
         print(f"recording: {rrd_path} (play it with: rerun --bind 127.0.0.1 {rrd_path})")
+    unstable = [f"{r.label} ({r.model})" for r in results if not r.stable]
+    if unstable:  # written and shown, but not a success
+        print(f"flexsim compare: not stable: {', '.join(unstable)} (the table says why)",
+              file=sys.stderr)
+        return 1
     return 0
 
 

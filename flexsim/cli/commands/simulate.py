@@ -98,13 +98,19 @@ def summary(res) -> str:
     m = res.metrics
     settle = "never (outside the band at the end)" if m.settling_time_s is None \
         else f"{m.settling_time_s:.2f} s"
+    if res.t_s[-1] < m.slew_end_s:
+        settle = "not defined before the slew ends"
     volts = ", ".join(f"{v:.1f}" for v in m.max_voltage_v) or "none"
+    if res.t_s[-1] < m.slew_end_s:  # no post-slew metrics: say so, not "nan mm"
+        after = f"the run ends before the slew does (t = {m.slew_end_s:g} s): no post-slew metrics"
+    else:
+        after = (f"after the slew (t >= {m.slew_end_s:g} s): peak "
+                 f"{1e3 * m.tip_peak_after_slew_m:.3f} mm, RMS {1e3 * m.tip_rms_after_slew_m:.3f} mm")
     return "\n".join([
         f"{res.model} model, controller {res.controller}: {res.t_s[-1]:.2f} of "
         f"{res.duration_s:g} s at h = {res.timestep_s:g} s, "
         + ("stable" if res.stable else "NOT STABLE"),
-        f"  tip peak {1e3 * m.tip_peak_m:.3f} mm; after the slew (t >= {m.slew_end_s:g} s): "
-        f"peak {1e3 * m.tip_peak_after_slew_m:.3f} mm, RMS {1e3 * m.tip_rms_after_slew_m:.3f} mm",
+        f"  tip peak {1e3 * m.tip_peak_m:.3f} mm; {after}",
         f"  settling into +-{1e3 * m.settle_band_m:g} mm: {settle}",
         f"  max |V| per patch: {volts} V",
     ])

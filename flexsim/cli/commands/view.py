@@ -48,6 +48,41 @@ def has_display(env=None) -> bool:
     return bool(env.get("DISPLAY") or env.get("WAYLAND_DISPLAY"))
 
 
+def unreachable_display(env=None) -> str | None:
+    """Why the display named in ``env`` cannot be reached, or None if it answers (or cannot be
+    checked: a remote X display over TCP is tried for one second). A ``DISPLAY`` naming no X
+    server made GLFW print warnings and the viewer exit 1; this says so in one line first."""
+    import socket
+
+    env = os.environ if env is None else env
+    wayland = env.get("WAYLAND_DISPLAY")
+    if wayland:
+        path = wayland if wayland.startswith("/") else os.path.join(
+            env.get("XDG_RUNTIME_DIR", "/run/user/%d" % os.getuid()), wayland)
+        targets = [(socket.AF_UNIX, path)]
+    else:
+        display = env.get("DISPLAY", "")
+        host, _, rest = display.rpartition(":")
+        number = rest.split(".")[0]
+        if not number.isdigit():
+            return f"DISPLAY={display!r} is not of the form [host]:N"
+        if host in ("", "unix") or host.startswith("/"):
+            sock = f"/tmp/.X11-unix/X{number}"
+            targets = [(socket.AF_UNIX, "\0" + sock), (socket.AF_UNIX, sock)]
+        else:
+            targets = [(socket.AF_INET, (host, 6000 + int(number)))]
+    for family, address in targets:
+        try:
+            with socket.socket(family, socket.SOCK_STREAM) as s:
+                s.settimeout(1.0)
+                s.connect(address)
+            return None
+        except OSError:
+            continue
+    name = f"WAYLAND_DISPLAY={wayland!r}" if wayland else f"DISPLAY={env.get('DISPLAY')!r}"
+    return f"{name} names no display server that answers"
+
+
 def run(args) -> int:
     cfg = config_from_args(args, args.controller)
     if args.seconds is not None and not args.seconds > 0:
@@ -56,6 +91,10 @@ def run(args) -> int:
         raise UsageError("no display found (DISPLAY and WAYLAND_DISPLAY are unset): the MuJoCo "
                          "viewer needs one; run 'flexsim simulate --rrd run.rrd' and play it with "
                          "'rerun run.rrd' instead")
+    why = unreachable_display()
+    if why is not None:
+        raise UsageError(f"{why}: the MuJoCo viewer needs a display; run 'flexsim simulate "
+                         f"--rrd run.rrd' and play it with 'rerun --bind 127.0.0.1 run.rrd' instead")
     import mujoco.viewer  # noqa: F401  (the submodule; MuJoCo itself through flexsim._mujoco)
 
     from ..._mujoco import mujoco
