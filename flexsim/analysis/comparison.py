@@ -50,7 +50,12 @@ def run_all(jobs, n_proc: int) -> list:
                 f.add_done_callback(lambda _: bar.update())
             out = [f.result() for f in futures]
         except BaseException:  # a signal in the parent (or a failed run): end the workers now
-            workers = list((getattr(pool, "_processes", None) or {}).values())
+            import multiprocessing
+
+            # the pool's workers, and any it was starting when the signal came (this process's
+            # only children)
+            workers = {*(getattr(pool, "_processes", None) or {}).values(),
+                       *multiprocessing.active_children()}
             pool.shutdown(wait=False, cancel_futures=True)
             for proc in workers:
                 proc.terminate()
@@ -63,10 +68,13 @@ def run_all(jobs, n_proc: int) -> list:
 
 def _worker_init() -> None:
     """Workers leave SIGINT to the parent (a Ctrl-C reaches the whole process group), which
-    stops them; else each would print its own KeyboardInterrupt traceback."""
+    stops them; else each would print its own KeyboardInterrupt traceback. SIGTERM gets its
+    default back (a forked worker inherits the command line's handler, which would turn the
+    parent's terminate() into an exception the worker reports and survives)."""
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 def summarise(results) -> list[dict]:

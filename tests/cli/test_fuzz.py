@@ -140,6 +140,7 @@ SIZE_CASES = [
     ("step 1e-9", ["simulate", "--json", "--model", "fe", "--set", "sim.timestep_s=1e-9"],
      "sim.timestep_s"),
     ("patches=[] composite", ["simulate", "--json", "--set", "patches=[]"], "patches"),
+    ("compare patches=[]", ["compare", "--out", "{tmp}/cmp", "--set", "patches=[]"], "patches"),
     ("patches=[] L fe", ["simulate", "--json", "--controller", "L", "--model", "fe",
                          "--config", "three_patch", "--set", "patches=[]"], "patches"),
     ("design --modes 1000", ["design", "--modes", "1000", "--no-joint"], "--modes"),
@@ -266,6 +267,7 @@ def test_a_refused_input_leaves_no_output_behind(tmp_path, capsys):
     """The checks come before the work: a refused run writes nothing."""
     assert main(["simulate", "--csv", str(tmp_path / "a.csv"), "--rrd", str(tmp_path / "a.csv")]) == 2
     assert main(["compare", "--out", str(tmp_path / "c"), "--set", "sim.bodies=1"]) == 2
+    assert main(["compare", "--out", str(tmp_path / "c"), "--set", "patches=[]"]) == 2
     assert sorted(os.listdir(tmp_path)) == []
 
 

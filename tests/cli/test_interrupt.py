@@ -136,3 +136,28 @@ def test_two_processes_writing_one_path_leave_one_whole_file(tmp_path):
     assert volts == {0.0} or max(volts) > 0 and sum(v == 0 for v in volts) <= 1
     _verify_rrd(rrd_path)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["same.csv", "same.rrd"]
+
+
+def test_sigint_during_compare_ends_its_workers(tmp_path, capsys):
+    """The parent's Ctrl-C ends compare's worker processes at once (they used to inherit the
+    command line's SIGTERM handler and survive terminate())."""
+    import multiprocessing
+
+    def interrupt_soon():
+        end = time.monotonic() + 120
+        while len(multiprocessing.active_children()) < 2 and time.monotonic() < end:
+            time.sleep(0.05)
+        time.sleep(0.5)  # both workers are in their first run
+        os.kill(os.getpid(), signal.SIGINT)
+
+    threading.Thread(target=interrupt_soon, daemon=True).start()
+    rc = main(["compare", "--out", str(tmp_path / "cmp"), "--jobs", "2",
+               "--set", "sim.duration_s=600"])
+    assert rc == 130
+    assert capsys.readouterr().err.strip().splitlines()[-1] == (
+        "flexsim compare: interrupted (SIGINT); stopped before any output was complete")
+    workers = multiprocessing.active_children()
+    for p in workers:
+        p.join(5)
+    assert not [p for p in workers if p.is_alive()]
+    assert not (tmp_path / "cmp" / "compare.rrd").exists()

@@ -17,6 +17,7 @@ import sys
 from ...analysis import comparison
 from ...config import load
 from ...output.files import check_file, check_folder
+from ...run.simulate import check_run, law_for
 from ..args import L_TYPE_PRESET, UsageError, config_from_args
 from .simulate import add_rrd_arguments
 
@@ -51,13 +52,15 @@ def run(args) -> int:
     if bad or not models:
         raise UsageError(f"--models {args.models!r}: must be a comma list of mujoco, fe")
     cfg, todo = cases(args)
-    out = check_folder(args.out, "--out")  # before the runs, not after them
-    rrd_path = check_file(out / "compare.rrd", "--out")
     if args.jobs < 1:
         raise UsageError(f"--jobs {args.jobs}: must be >= 1")
     if not args.log_rate_hz > 0:
         raise UsageError(f"--log-rate-hz {args.log_rate_hz:g}: must be > 0")
     jobs = [(case, controller, c, model) for case, controller, c in todo for model in models]
+    for _, controller, c, model in jobs:  # refuse a run that cannot go before any has run
+        check_run(c, law_for(c, controller), model)
+    out = check_folder(args.out, "--out")  # before the runs, not after them
+    rrd_path = check_file(out / "compare.rrd", "--out")
     results = comparison.run_all(jobs, args.jobs)
     table = comparison.summarise(results)
     from ...output.figures.slew import comparison_figures
