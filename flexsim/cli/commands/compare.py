@@ -12,10 +12,12 @@ from __future__ import annotations
 
 import json
 import os
-from pathlib import Path
+import sys
 
 from ...analysis import comparison
 from ...config import load
+from ...output.files import check_file, check_folder
+from ...run.simulate import check_run, law_for
 from ..args import L_TYPE_PRESET, UsageError, config_from_args
 from .simulate import add_rrd_arguments
 
@@ -50,20 +52,21 @@ def run(args) -> int:
     if bad or not models:
         raise UsageError(f"--models {args.models!r}: must be a comma list of mujoco, fe")
     cfg, todo = cases(args)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     if args.jobs < 1:
         raise UsageError(f"--jobs {args.jobs}: must be >= 1")
     if not args.log_rate_hz > 0:
         raise UsageError(f"--log-rate-hz {args.log_rate_hz:g}: must be > 0")
     jobs = [(case, controller, c, model) for case, controller, c in todo for model in models]
+    for _, controller, c, model in jobs:  # refuse a run that cannot go before any has run
+        check_run(c, law_for(c, controller), model)
+    out = check_folder(args.out, "--out")  # before the runs, not after them
+    rrd_path = check_file(out / "compare.rrd", "--out")
     results = comparison.run_all(jobs, args.jobs)
     table = comparison.summarise(results)
     from ...output.figures.slew import comparison_figures
     from ...output.rerun import write_rrd
 
     figures = comparison_figures(results, out)
-    rrd_path = out / "compare.rrd"
     write_rrd(rrd_path, results, cfg, recording_id=args.recording_id,
               log_rate_hz=args.log_rate_hz, log_all=args.log_all)
     if args.json:
@@ -77,6 +80,11 @@ def run(args) -> int:
                   f" of the hub-only peak")
         print(f"figures: {', '.join(str(f) for f in figures)}")
         print(f"recording: {rrd_path} (play it with: rerun --bind 127.0.0.1 {rrd_path})")
+    unstable = [f"{r.label} ({r.model})" for r in results if not r.stable]
+    if unstable:  # written and shown, but not a success
+        print(f"flexsim compare: not stable: {', '.join(unstable)} (the table says why)",
+              file=sys.stderr)
+        return 1
     return 0
 
 
