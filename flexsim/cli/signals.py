@@ -21,9 +21,10 @@ from ..run import interrupt
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
-class Interrupted(BaseException):
-    """A signal stopped the command (a BaseException, like KeyboardInterrupt, so that no
-    ``except Exception`` swallows it)."""
+class Interrupted(KeyboardInterrupt):
+    """A signal stopped the command. A KeyboardInterrupt (so that no ``except Exception``
+    swallows it, and code that already stops cleanly on Ctrl-C, as ``flexsim sweep`` keeping
+    its finished parts, does so on SIGTERM too); ``signum`` says which signal."""
 
     def __init__(self, signum: int):
         super().__init__(signum)

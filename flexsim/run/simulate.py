@@ -191,7 +191,8 @@ def _saturation_warnings(cfg, law, model, raw: Trajectory, volt) -> tuple[str, .
     if not volt.size or not np.any(np.abs(volt) >= law.v_max * (1 - 1e-9)):
         return ()
     h = cfg.sim.timestep_s
-    if model == "mujoco":
+    ran_to_end = raw.t_s[-1] >= cfg.sim.duration_s - 0.5 * h
+    if model == "mujoco" and ran_to_end:  # (a MuJoCo blow-up says enough by itself)
         w = float(raw.info.get("omega_max_rad_s", 0.0))
         if h * w > SATURATED_H_OMEGA:
             return (f"the PZT voltage saturated; at sim.timestep_s = {h:g} the chain's "

@@ -142,6 +142,7 @@ class Outcome:
     done_now: int
     elapsed_s: float
     interrupted: bool = False
+    signum: int = 2  # the signal that interrupted it (SIGINT unless told otherwise)
 
 
 def execute(client, base: dict, plan, out: Path, *, batch_size: int | None = None,
@@ -175,9 +176,10 @@ def execute(client, base: dict, plan, out: Path, *, batch_size: int | None = Non
             n_now += len(rows)
             if bar is not None:
                 bar.update(len(rows))
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as e:  # Ctrl-C, or SIGINT/SIGTERM under the CLI's handlers
         client.cancel(futures)
-        return Outcome(len(plan.runs), len(done), n_now, time.perf_counter() - t0, True)
+        return Outcome(len(plan.runs), len(done), n_now, time.perf_counter() - t0, True,
+                       int(getattr(e, "signum", 2)))
     finally:
         if bar is not None:
             bar.close()

@@ -35,7 +35,7 @@ METRICS = {
     "settle_band_m": pa.float64(), "slew_end_s": pa.float64(),
     "max_voltage_v": pa.list_(pa.float64()), "pzt_effort_v2s": pa.list_(pa.float64()),
     "saturated_fraction": pa.list_(pa.float64()),
-    "stable": pa.bool_(), "message": pa.string(), "info": pa.string(),
+    "stable": pa.bool_(), "message": pa.string(), "interrupted": pa.bool_(), "info": pa.string(),
 }
 TAIL = {"warnings": pa.list_(pa.string()), "status": pa.string(), "error": pa.string(),
         "wall_s": pa.float64(), "worker": pa.string()}

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import sys
 import tomllib
 from pathlib import Path
@@ -15,6 +16,7 @@ from ...analysis.sweep import table as tbl
 from ...config import from_dict, load_table
 from ...run.simulate import MODELS, SCENARIOS
 from ..args import UsageError
+from ..signals import exit_status
 
 HELP = "sweep slews over configuration keys (grids, Monte Carlo) on a Dask cluster, resumable"
 
@@ -117,6 +119,7 @@ def run(args) -> int:
     if len(tbl.done_ids(out, sch)) == len(plan.runs):
         return _report(args, plan, out, tbl.merge(out, sch, drop_parts=True), 0, 0.0)
     cluster = client = outcome = None
+    signum = signal.SIGINT
     try:
         if args.scheduler:
             client = engine.connect(args.scheduler)
@@ -132,19 +135,21 @@ def run(args) -> int:
         print(f"flexsim sweep: {len(plan.runs)} runs on {where}", file=sys.stderr)
         outcome = engine.execute(client, base, plan, out, batch_size=args.batch,
                                  progress=not args.json or sys.stderr.isatty())
-    except KeyboardInterrupt:  # before the runs were sent: every finished part is on disk
-        pass
+    except KeyboardInterrupt as e:  # before the runs were sent: every finished part is on disk
+        signum = getattr(e, "signum", signal.SIGINT)
     finally:
         if client is not None:
             client.close()
         if cluster is not None:
             cluster.close()
     complete = outcome is not None and not outcome.interrupted
+    if outcome is not None and outcome.interrupted:
+        signum = outcome.signum
     table = tbl.merge(out, sch, drop_parts=complete)
     if not complete:
         print(f"flexsim sweep: interrupted; {table.num_rows} of {len(plan.runs)} runs are in "
               f"{out / tbl.RESULTS}; finish with the same command and --resume", file=sys.stderr)
-        return 130
+        return exit_status(signum)
     return _report(args, plan, out, table, outcome.done_now, outcome.elapsed_s)
 
 
