@@ -27,7 +27,8 @@ def test_robustness_study_quick(tmp_path):
         assert (figs / f"{name}.png").stat().st_size > 0
         assert f"fig/{name}.png" in text
     rows = tbl.read(runs / "monte_carlo").to_pylist()
-    assert len(rows) == 4 * 3  # hub, A, composite per point
+    laws = {"hub", "A", "composite", "dissipative"}  # every PZT law the study knows, and hub-only
+    assert len(rows) == 4 * len(laws) and {r["controller"] for r in rows} == laws
     hub = {r["hub.inertia_kg_m2"]: r["tip_rms_after_slew_m"] for r in rows
            if r["controller"] == "hub"}
     red = sorted(1 - r["tip_rms_after_slew_m"] / hub[r["hub.inertia_kg_m2"]] for r in rows
