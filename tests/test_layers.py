@@ -1,7 +1,9 @@
 """The layer rule of docs/architecture (README "Layout"), read from the import graph with ast.
 
-Layers bottom up: config -> link -> fe -> chain -> controllers -> experiment -> run ->
-analysis -> output -> cli. A module may import its own layer and the layers below, never one
+Layers bottom up: config -> link -> fe -> chain -> controllers -> experiment -> linear -> run
+-> analysis -> output -> cli. ``linear`` (the plant as a python-control system, LQR/LQG
+designs) needs ``fe`` and ``chain`` and is needed by ``run``, whose dispatcher designs the
+optimal laws it runs. A module may import its own layer and the layers below, never one
 above; the graph of flexsim's modules has no circle; ``fe``, ``link``, ``experiment`` and
 ``controllers`` import no mujoco, rerun or matplotlib; only ``output`` imports rerun and
 matplotlib. Every import counts, also one inside a function (a lazy import is still a
@@ -16,8 +18,8 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-LAYERS = ["config", "link", "fe", "chain", "controllers", "experiment", "run", "analysis",
-          "output", "cli"]
+LAYERS = ["config", "link", "fe", "chain", "controllers", "experiment", "linear", "run",
+          "analysis", "output", "cli"]
 RANK = {name: i for i, name in enumerate(LAYERS)}
 NO_ENGINES = {"config", "link", "fe", "experiment", "controllers"}   # no mujoco/dm_control
 OUTPUT_ONLY = ("rerun", "matplotlib")
