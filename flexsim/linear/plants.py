@@ -10,7 +10,7 @@ Inputs (named): the hub's (``hub_ref_rad``, the PD's reference theta_d, in ``man
 voltages ``v_pzt1``.. (V). Outputs: ``tip_deflection_m`` (hub frame), ``hub_angle_rad``, per
 patch the A signal ``a_pzt1``.. (rad/s) and the L signal ``l_pzt1``.. (m/s). The hub PD is
 always closed; the PZT law ``controller`` (a name of :data:`controllers.CONTROLLERS` with the
-configuration's gains, a :class:`controllers.PztFeedback`, or one of the optimal laws of
+configuration's gains, a :class:`controllers.PztFeedback`, or a designed optimal law of
 :mod:`flexsim.linear.design`) is wired in on top, the voltage inputs then adding to its output.
 
 - ``model="fe"``: the FE model in ``sim.fe_modes`` clamped modes plus the hub angle, linearised
@@ -54,21 +54,28 @@ def signal_names(n_patches: int) -> tuple[list[str], list[str]]:
 
 def plant(cfg, model: str = "fe", controller=None) -> control.StateSpace:
     """The linearised plant of ``cfg`` (see the module docstring). ``controller``: None (PZT
-    loop open), a PZT law's name or :class:`controllers.PztFeedback`, or ``"lqr"``,
-    ``"lqr_vmax"``, ``"lqg"`` (:mod:`flexsim.linear.design`). Raises ValueError on a bad
-    ``model`` or ``controller``."""
+    loop open), a PZT law's name or :class:`controllers.PztFeedback`, or a designed optimal
+    law (``flexsim.run.simulate.law_for(cfg, "lqr")``, ``"lqr_vmax"``, ``"lqg"``: the design
+    needs the maneuver, which the run layer builds). Raises ValueError on a bad ``model`` or
+    ``controller``."""
     if model not in MODELS:
         raise ValueError(f"model = {model!r}: must be one of {', '.join(MODELS)}")
+    from controllers.state_feedback import OPTIMAL, StateFeedback
+
+    if isinstance(controller, str) and controller in OPTIMAL:
+        raise ValueError(f"controller = {controller!r} needs its design, which needs the "
+                         f"maneuver: pass flexsim.run.simulate.law_for(cfg, {controller!r})")
+    if not (controller is None or isinstance(controller, (PztFeedback, StateFeedback))
+            or controller in CONTROLLERS):
+        raise ValueError(f"controller = {controller!r}: must be one of "
+                         f"{', '.join(CONTROLLERS + OPTIMAL)}")
     G = fe_plant(cfg) if model == "fe" else mujoco_plant(cfg)
     if controller is None:
         return G
-    from .design import OPTIMAL, closed_loop
+    if isinstance(controller, StateFeedback):
+        from .design import closed_loop
 
-    if isinstance(controller, str) and controller in OPTIMAL:
         return closed_loop(cfg, G, model, controller)
-    if not isinstance(controller, PztFeedback) and controller not in CONTROLLERS:
-        raise ValueError(f"controller = {controller!r}: must be one of "
-                         f"{', '.join(CONTROLLERS + OPTIMAL)}")
     law = controller if isinstance(controller, PztFeedback) else PztFeedback.from_config(cfg, controller)
     return with_velocity_feedback(G, law)
 

@@ -70,12 +70,14 @@ FRAME_RATE_HZ = 50.0  # shape frames for drawing (Rerun, plots)
 
 
 def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
-        timestep_s: float | None = None, progress=None) -> Trajectory:
+        timestep_s: float | None = None, progress=None, hook=None) -> Trajectory:
     """Simulate ``cfg``'s link on the FE model under the PZT ``law`` and the hub ``profile``.
 
     ``law``: a :class:`controllers.PztFeedback` (its gains enter the exact update; its
     ``v_max`` the saturation). ``progress``: a callable ``progress(n_steps_done)`` or None.
-    Returns the run's :class:`flexsim.run.Trajectory`.
+    ``hook``: None, or ``hook(t, x) -> (p,)`` voltages (:mod:`flexsim.run.hooks`), saturated and
+    held over each step, for a law with no damping-matrix form (``law`` must then have zero
+    gains). Returns the run's :class:`flexsim.run.Trajectory`.
     """
     h = cfg.sim.timestep_s if timestep_s is None else timestep_s
     T = cfg.sim.duration_s if duration_s is None else duration_s
@@ -86,6 +88,8 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
     kp, kv = cfg.hub.kp_nm_per_rad, cfg.hub.kv_nms_per_rad
     prescribed = cfg.maneuver.mode == "prescribed"
     k_L, k_A, vmax = np.asarray(law.k_L, float), np.asarray(law.k_A, float), law.v_max
+    if hook is not None and (np.any(k_L) or np.any(k_A)):
+        raise ValueError("fe_run.run: a hook needs a law with zero gains")
 
     nq = m if prescribed else m + 1
     Mq, Kq = system_matrices(md, cfg, prescribed)
@@ -140,6 +144,10 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
             sat[:m] = md.c * md.b.T @ np.where(active, 0.0, volt)
         else:
             volt, active = demand, all_active
+        if hook is not None:   # zero-gain law: the hook's voltages act as a held force
+            volt = np.clip(np.asarray(hook(t_all[n], x), float), -vmax, vmax)
+            sat = np.zeros(nq)
+            sat[:m] = md.c * md.b.T @ volt
         phi, ga, g1, Cq, g1m, N, n_norm = step_matrices(active)
         ms_eta = md.ms @ eta
         quad = eta @ ms_eta

@@ -36,3 +36,44 @@ class Drive:
 
     def series(self) -> dict:
         return {}
+
+
+class StateFeedbackLoop:
+    """An optimal law of :mod:`controllers.state_feedback` on either model: every step the
+    design state ``T x`` (LQR) or the Kalman estimate fed by ``Cm x`` (LQG) gives the voltages,
+    held over the step. ``T``, ``Cm``: :func:`flexsim.linear.design.state_map` of the model.
+
+    MuJoCo: the hook of ``mujoco_run.run(sampled=...)`` (``x = [qpos, qvel]``, hub ``ctrl`` =
+    the maneuver's reference). FE: ``fe_voltages`` is the hook of ``fe_run.run(hook=...)``."""
+
+    def __init__(self, law, profile, T, Cm, pd_mode: bool = True):
+        from controllers import PztFeedback
+
+        self.law, self._profile = law, profile
+        self._T, self._Cm = np.asarray(T, float), np.asarray(Cm, float)
+        p = law.n_patches
+        self.internal_law = PztFeedback(law.name, np.zeros(p), np.zeros(p), law.v_max)
+        self._x_hat = np.zeros(self._T.shape[0])
+        self._pd = pd_mode
+        self._estimate = hasattr(law, "update")
+
+    def attach(self, model, signals, hub_qpos) -> None:
+        return None
+
+    def _voltages(self, t: float, x: np.ndarray) -> np.ndarray:
+        if not self._estimate:
+            return self.law.output(self._T @ x)
+        v = self.law.output(self._x_hat)
+        hub_in = self._profile.angle(t) if self._pd else 0.0
+        self._x_hat = self.law.update(self._x_hat, np.r_[hub_in, v], self._Cm @ x)
+        return v
+
+    def control(self, t: float, data) -> tuple[float, np.ndarray]:
+        x = np.concatenate([data.qpos, data.qvel])
+        return float(self._profile.angle(t)), self._voltages(t, x)
+
+    def fe_voltages(self, t: float, x: np.ndarray) -> np.ndarray:
+        return self._voltages(t, x)
+
+    def series(self) -> dict:
+        return {}

@@ -41,6 +41,7 @@ from dataclasses import replace as _replace
 import numpy as np
 
 from controllers import CONTROLLERS, PztFeedback
+from controllers.state_feedback import OPTIMAL
 
 from . import maneuver
 from .metrics import compute
@@ -48,14 +49,33 @@ from .result import Result, Trajectory
 from ..link import block_force_per_volt
 
 MODELS = ("mujoco", "fe")
+ALL_CONTROLLERS = CONTROLLERS + OPTIMAL   # OPTIMAL: LQR/LQG, designed here (flexsim.linear.design)
 SCENARIOS = ("ideal", "experiment")  # experiment: issue 6's sampled sensing chain
 END_WINDOW_FRACTION = 0.1  # persistent saturation over this last part of the run = unstable
 
 
-def law_for(cfg, controller) -> PztFeedback:
-    if isinstance(controller, PztFeedback):
+def law_for(cfg, controller):
+    """The law ``controller`` names for ``cfg``: a :class:`controllers.PztFeedback` with the
+    configuration's gains, or for ``lqr``, ``lqr_vmax``, ``lqg`` the design of
+    :func:`flexsim.linear.design.design` on ``cfg``'s maneuver."""
+    if not isinstance(controller, str):
         return controller
+    if controller in OPTIMAL:
+        from ..linear.design import REFERENCE_STEP_S, design
+
+        profile = maneuver.build(cfg)
+        t = np.arange(0.0, cfg.sim.duration_s + REFERENCE_STEP_S / 2, REFERENCE_STEP_S)
+        return design(cfg, controller, (t, profile.angle(t), profile.rate(t)))
     return PztFeedback.from_config(cfg, controller)
+
+
+def optimal_hook(cfg, law, profile, model):
+    """The per-step hook that runs an optimal ``law`` on ``model`` (:mod:`flexsim.run.hooks`)."""
+    from ..linear.design import state_map
+    from .hooks import StateFeedbackLoop
+
+    T, Cm = state_map(cfg, model)
+    return StateFeedbackLoop(law, profile, T, Cm)
 
 
 def simulate(cfg, controller="composite", model="mujoco", *, timestep_s=None, duration_s=None,
@@ -75,8 +95,13 @@ def simulate(cfg, controller="composite", model="mujoco", *, timestep_s=None, du
         cfg = experiment_config(cfg)
     if model not in MODELS:
         raise ValueError(f"model = {model!r}: must be one of {', '.join(MODELS)}")
-    if not isinstance(controller, PztFeedback) and controller not in CONTROLLERS:
-        raise ValueError(f"controller = {controller!r}: must be one of {', '.join(CONTROLLERS)}")
+    if isinstance(controller, str) and controller not in ALL_CONTROLLERS:
+        raise ValueError(f"controller = {controller!r}: must be one of {', '.join(ALL_CONTROLLERS)}")
+    optimal = not isinstance(controller, PztFeedback) and (
+        controller in OPTIMAL or hasattr(controller, "K"))
+    if optimal and (scenario != "ideal" or cfg.maneuver.mode != "pd"):
+        raise ValueError(f"controller = {getattr(controller, 'name', controller)!r} runs in the "
+                         f"ideal scenario with maneuver.mode = 'pd' only")
     sim = cfg.sim
     if timestep_s is not None or duration_s is not None:
         sim = _replace(sim, timestep_s=timestep_s or sim.timestep_s,
@@ -85,6 +110,12 @@ def simulate(cfg, controller="composite", model="mujoco", *, timestep_s=None, du
     law = law_for(cfg, controller)
     profile = maneuver.build(cfg)
     extra = {}
+    run_law = law
+    if optimal:
+        hook = optimal_hook(cfg, law, profile, model)
+        run_law = hook.internal_law
+        extra["sampled" if model == "mujoco" else "hook"] = (
+            hook if model == "mujoco" else hook.fe_voltages)
     if scenario == "experiment":
         from .experiment_loop import ExperimentLoop
 
@@ -101,7 +132,7 @@ def simulate(cfg, controller="composite", model="mujoco", *, timestep_s=None, du
         bar = tqdm(total=n_steps, desc=f"{model} {law.name}", unit="step", file=sys.stderr,
                    leave=False, mininterval=0.5)
     try:
-        raw = backend.run(cfg, law, profile, progress=bar.update if bar else None, **extra)
+        raw = backend.run(cfg, run_law, profile, progress=bar.update if bar else None, **extra)
     finally:
         if bar is not None:
             bar.close()

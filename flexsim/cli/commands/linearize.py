@@ -12,10 +12,8 @@ import json
 
 import numpy as np
 
-from controllers import CONTROLLERS
-
 from ... import linear
-from ...linear.design import OPTIMAL
+from ...run.simulate import ALL_CONTROLLERS, law_for
 from ..args import config_from_args
 
 HELP = "the linearised plant (hub PD closed, PZT law optional) as A, B, C, D in an .npz"
@@ -26,7 +24,7 @@ def add_arguments(p) -> None:
     p.add_argument("--model", choices=linear.MODELS, default="fe",
                    help="fe: the FE model in sim.fe_modes clamped modes; mujoco: the chain "
                         "linearised about rest with MuJoCo's derivatives (default: fe)")
-    p.add_argument("--controller", choices=CONTROLLERS + OPTIMAL, default=None,
+    p.add_argument("--controller", choices=ALL_CONTROLLERS, default=None,
                    help="close the PZT loop with this law (default: open)")
     p.add_argument("--out", metavar="FILE", required=True, help="the .npz to write")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
@@ -34,7 +32,8 @@ def add_arguments(p) -> None:
 
 def run(args) -> int:
     cfg = config_from_args(args, args.controller)
-    G = linear.plant(cfg, args.model, args.controller)
+    law = None if args.controller is None else law_for(cfg, args.controller)
+    G = linear.plant(cfg, args.model, law)
     path = linear.save(args.out, G, model=args.model, controller=args.controller or "")
     poles = np.asarray(G.poles(), complex)
     modes = linear.oscillatory_modes(G, N_MODES)

@@ -5,17 +5,16 @@ from __future__ import annotations
 import json
 import sys
 
-from controllers import CONTROLLERS
-
-from ...run.simulate import MODELS, SCENARIOS, simulate
+from ...run.simulate import ALL_CONTROLLERS, MODELS, SCENARIOS, simulate
 from ..args import UsageError, config_from_args
 
 HELP = "simulate one slew (hub PD + PZT control) and print its metrics"
 
 
 def add_arguments(p) -> None:
-    p.add_argument("--controller", choices=CONTROLLERS, default="composite",
-                   help="PZT law: hub (hub PD only), L (2.45), A (2.43), composite (2.47); "
+    p.add_argument("--controller", choices=ALL_CONTROLLERS, default="composite",
+                   help="PZT law: hub (hub PD only), L (2.45), A (2.43), composite (2.47), "
+                        "lqr, lqr_vmax, lqg (optimal baselines, docs/control.md); "
                         "without --config, L runs the thesis's L-type case (the preset ltype_tip; "
                         "with --scenario experiment the three patches, as in section 5.3)")
     p.add_argument("--model", choices=MODELS, default="mujoco", help="MuJoCo chain or FE model")

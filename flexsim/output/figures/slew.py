@@ -16,7 +16,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 STYLE = {"hub": ("k", "hub PD only"), "L": ("tab:orange", "L-type"),
-         "A": ("tab:blue", "A-type"), "composite": ("tab:green", "composite")}
+         "A": ("tab:blue", "A-type"), "composite": ("tab:green", "composite"),
+         "lqr": ("tab:red", "LQR, equal peak V"), "lqr_vmax": ("tab:purple", "LQR, full voltage"),
+         "lqg": ("tab:brown", "LQG, equal peak V")}
 
 
 def _style(res):
