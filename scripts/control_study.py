@@ -89,20 +89,31 @@ def design_note(st: Study) -> str:
     cfg = config.load(None, st.overrides)
     lines = [f"Design model: {D.DESIGN_MODES} clamped FE modes, hub prescribed; tip scale "
              f"{1e3 * D.TIP_SCALE_M:g} mm; Kalman noise {', '.join(f'{k} = {v:g}' for k, v in D.NOISE.items())}."]
+    from flexsim.run import maneuver
+
+    prof = maneuver.build(cfg)
+    t = np.arange(0.0, cfg.sim.duration_s, D.REFERENCE_STEP_S)
+    ref = (t, prof.angle(t), prof.rate(t))
+    lines.append(f"Cheap-control peak |V| on this slew (rho -> 0, linear design model): "
+                 f"{D.cheap_control_peak(cfg, ref):.1f} V; the composite law's peak on the "
+                 f"linear FE plant: {D.velocity_feedback_peak(cfg, law_for(cfg, 'composite'), ref):.2f} V.")
     for (link, case), rho in st.rho.items():
         if case != "lqg":
             lines.append(f"- {link}, `{case}`: rho = {rho:.4g}")
-    und = next(iter(LINKS))
-    comp, lqr = st.runs[(und, "composite", "fe")], st.runs[(und, "lqr", "fe")]
-    full = st.runs[(und, "lqr_vmax", "fe")]
+    und, damped = list(LINKS)
+    r = {c: st.runs[(damped, c, "fe")] for c in ("composite", "lqr", "lqr_vmax", "lqg")}
+    rms = {c: _mm(x.metrics.tip_rms_after_slew_m) for c, x in r.items()}
+    peak = {c: max(x.metrics.max_voltage_v) for c, x in r.items()}
+    effort = {c: sum(x.metrics.pzt_effort_v2s) for c, x in r.items()}
     lines.append(
-        f"\nOn the FE model of the undamped link the composite law leaves "
-        f"{_mm(comp.metrics.tip_rms_after_slew_m)} mm RMS after the slew at a peak of "
-        f"{max(comp.metrics.max_voltage_v):.2f} V; LQR at the same peak voltage leaves "
-        f"{_mm(lqr.metrics.tip_rms_after_slew_m)} mm; LQR at its full-voltage point "
-        f"(peak {max(full.metrics.max_voltage_v):.1f} V, the amplifier limit is "
-        f"{cfg.pzt.max_voltage_v:g} V) {_mm(full.metrics.tip_rms_after_slew_m)} mm"
-        f"{'' if full.stable else ' and is not stable'}.")
+        f"\nFE model, link with structural damping ratio 1e-4: the composite law leaves {rms['composite']} mm "
+        f"RMS after the slew at a peak of {peak['composite']:.2f} V and an effort of "
+        f"{effort['composite']:.4g} V^2 s; LQR at the same peak voltage ({peak['lqr']:.2f} V) leaves "
+        f"{rms['lqr']} mm with {effort['lqr']:.4g} V^2 s, LQG {rms['lqg']} mm; LQR at its full-voltage "
+        f"point ({peak['lqr_vmax']:.1f} V, of the {cfg.pzt.max_voltage_v:g} V limit) {rms['lqr_vmax']} mm. "
+        f"Unstable on the undamped link: "
+        + (", ".join(f"{c} on {m}" for (lk, c, m), x in st.runs.items() if lk == und and not x.stable)
+           or "none") + ".")
     return "\n".join(lines)
 
 
@@ -114,8 +125,49 @@ def figure(st: Study) -> Path:
     return tip_deflections(res, FIG / "tip_traces.png")
 
 
-def blocks(st: Study) -> dict[str, str]:
-    return {"control-table": table(st), "control-design": design_note(st)}
+MARGIN_SCALES = np.geomspace(0.01, 10.0, 25)
+
+
+def margin_study(quick: bool = False):
+    """``(rows, curves)``: :func:`flexsim.analysis.margins.margins` of A and composite on the
+    undamped link and the experiment's damped one, and their spectral-radius curves."""
+    from flexsim.analysis.margins import margins, radius_curve
+    from flexsim.run.scenarios import experiment_config
+
+    cfg = config.load()
+    links = {"undamped link": cfg, "experiment's damped link": experiment_config(cfg)}
+    rows, curves = {}, {}
+    scales = MARGIN_SCALES[::4] if quick else MARGIN_SCALES
+    for link, c in links.items():
+        zeta = c.beam.structural_damping_ratio
+        for ctl in ("A", "composite"):
+            print(f"control_study: margins, {link}, {ctl}", file=sys.stderr)
+            rows[(link, zeta, ctl)] = margins(c, ctl)
+            curves[(link, ctl)] = radius_curve(c, ctl, scales)
+    return rows, curves, scales
+
+
+def margin_table(rows) -> str:
+    out = ["| link (mode-1 damping ratio) | law | spectral radius | gain margin (factor) | "
+           "delay margin (ms) | phase margin (deg, at Hz) | least damped mode: decay (1/s) |",
+           "|---|---|---:|---:|---:|---:|---|"]
+    for (link, zeta, ctl), m in rows.items():
+        gm = "none (unstable at 1e-3)" if m.gain_margin == 0 else (
+            "> 1000" if m.gain_margin is None else f"{m.gain_margin:.3f}")
+        dm = "0 (unstable)" if m.delay_margin_s == 0 else (
+            "> 100" if m.delay_margin_s is None else f"{1e3 * m.delay_margin_s:.2f}")
+        pm = "-" if m.phase_margin_deg is None else \
+            f"{m.phase_margin_deg:.1f} (at {m.crossing_freq_rad_s / (2 * np.pi):.2f} Hz)"
+        out.append(f"| {link} ({zeta:.3g}) | {ctl} | {m.spectral_radius:.4f} | {gm} | {dm} | "
+                   f"{pm} | {m.least_damped_mode}: {m.least_decay_1_s:.3f} |")
+    return "\n".join(out)
+
+
+def blocks(st: Study, margin_rows=None) -> dict[str, str]:
+    b = {"control-table": table(st), "control-design": design_note(st)}
+    if margin_rows is not None:
+        b["control-margins"] = margin_table(margin_rows)
+    return b
 
 
 def main(argv=None) -> int:
@@ -124,9 +176,10 @@ def main(argv=None) -> int:
     ap.add_argument("--check", action="store_true")
     a = ap.parse_args(argv)
     st = run(a.quick)
-    b = blocks(st)
-    print(b["control-table"])
-    print(b["control-design"])
+    mrows, curves, scales = margin_study(a.quick)
+    b = blocks(st, mrows)
+    for text in b.values():
+        print(text)
     if a.quick:
         return 0
     if a.check:
@@ -136,6 +189,9 @@ def main(argv=None) -> int:
         return 1 if bad else 0
     _docs.write(DOC, b)
     print(f"figure: {figure(st)}")
+    from flexsim.output.figures.bode import loop_gain_curves
+
+    print(f"figure: {loop_gain_curves(curves, scales, FIG / 'sampled_loop_gain.png')}")
     return 0
 
 

@@ -9,18 +9,24 @@ from dataclasses import replace
 
 import numpy as np
 
+from controllers.state_feedback import OPTIMAL
+
 from ..run.simulate import simulate
 
 
-def cases(cfg, l_cfg) -> list[tuple]:
+def cases(cfg, l_cfg, controllers=("hub", "L", "A", "composite")) -> list[tuple]:
     """[(case, controller, config)]: hub-only, L, A and composite on ``cfg``; when the L-type
-    layout ``l_cfg`` is another configuration, L and its own hub-only reference run on it."""
+    layout ``l_cfg`` is another configuration, L and its own hub-only reference run on it.
+    ``controllers``: those to run (the hub-only reference always runs); the optimal laws
+    (``lqr``, ``lqr_vmax``, ``lqg``) run on ``cfg`` after the others."""
     out = [("hub", "hub", cfg), ("A", "A", cfg), ("composite", "composite", cfg)]
     if l_cfg is cfg:
         out.insert(1, ("L", "L", cfg))
     else:
         out[1:1] = [("hub_ltype", "hub", l_cfg), ("L", "L", l_cfg)]
-    return out
+    keep = {"hub": True, "hub_ltype": "L" in controllers}
+    out = [c for c in out if keep.get(c[0], c[1] in controllers)]
+    return out + [(c, c, cfg) for c in controllers if c in OPTIMAL]
 
 
 def run_case(job):

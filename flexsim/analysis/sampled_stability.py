@@ -43,11 +43,14 @@ from ..fe import eigen
 class SampledModes:
     """``decay_1_s`` (n_modes,) continuous-equivalent decay rate -Re(s) of each clamped mode
     (1/s; negative: growing); ``freq_rad_s`` (n_modes,) |Im(s)|, aliased above Nyquist;
-    ``spectral_radius`` of the whole closed loop (stable iff < 1)."""
+    ``spectral_radius`` of the whole closed loop (stable iff < 1); ``dominant_freq_rad_s`` the
+    frequency ``|arg(lambda)| / T`` of the eigenvalue of largest modulus (the one that crosses
+    first; below Nyquist)."""
 
     decay_1_s: np.ndarray
     freq_rad_s: np.ndarray
     spectral_radius: float
+    dominant_freq_rad_s: float = float("nan")
 
     @property
     def stable(self) -> bool:
@@ -144,4 +147,5 @@ def closed_loop(cfg: Config, k_L, k_A, n_modes: int = 10, sensing: str = "tape",
     sk = np.log(lam[cols].astype(complex)) / T
     order_ = np.argsort(rows)
     return SampledModes(decay_1_s=-sk.real[order_], freq_rad_s=np.abs(sk.imag[order_]),
-                        spectral_radius=float(np.max(np.abs(lam))))
+                        spectral_radius=float(np.max(np.abs(lam))),
+                        dominant_freq_rad_s=float(abs(np.angle(lam[np.argmax(np.abs(lam))])) / T))

@@ -284,4 +284,6 @@ def closed_loop(cfg, G, model: str, law) -> control.StateSpace:
 
 
 __all__ = ["DESIGN_MODES", "NOISE", "OPTIMAL", "closed_loop", "design", "design_plant",
-           "kalman_gain", "kalman_predictor", "lqr_gain", "modal_plant", "padded", "peak_voltage", "solve_rho", "state_map", "weights"]
+           "kalman_gain", "kalman_predictor", "lqr_gain", "modal_plant", "padded",
+           "peak_voltage", "solve_rho", "state_map", "weights"]
+

@@ -84,3 +84,14 @@ def test_simulate_runs_lqr_and_lqg_on_both_models(model, capsys):
     assert main(["simulate", "--controller", "lqr", "--model", model, "--json",
                  *sum((["--set", s] for s in DAMPED + short), [])]) == 0
     assert '"controller": "lqr"' in capsys.readouterr().out
+
+
+def test_compare_adds_the_optimal_laws_after_the_others():
+    from flexsim.analysis.comparison import cases
+
+    cfg, l_cfg = config.load(), config.load("ltype_tip")
+    assert [c[0] for c in cases(cfg, l_cfg)] == ["hub", "hub_ltype", "L", "A", "composite"]
+    got = cases(cfg, l_cfg, ("hub", "A", "composite", "lqr", "lqg"))
+    assert [(c[0], c[1]) for c in got] == [("hub", "hub"), ("A", "A"), ("composite", "composite"),
+                                          ("lqr", "lqr"), ("lqg", "lqg")]
+    assert all(c[2] is cfg for c in got)

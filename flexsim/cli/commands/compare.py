@@ -16,6 +16,7 @@ from pathlib import Path
 
 from ...analysis import comparison
 from ...config import load
+from ...run.simulate import ALL_CONTROLLERS
 from ..args import L_TYPE_PRESET, UsageError, config_from_args
 from .simulate import add_rrd_arguments
 
@@ -25,6 +26,9 @@ HELP = "run hub/L/A/composite on both models: table, PNG figures (Fig. 4.21 styl
 def add_arguments(p) -> None:
     p.add_argument("--out", metavar="DIR", default="out/compare", help="output folder")
     p.add_argument("--models", default="mujoco,fe", help="comma list of mujoco, fe")
+    p.add_argument("--controllers", default="hub,L,A,composite", metavar="C[,C...]",
+                   help="comma list of the laws to compare (default hub,L,A,composite; the "
+                        "optimal baselines lqr, lqr_vmax, lqg may be added; hub always runs)")
     p.add_argument("--l-config", metavar="FILE", default=None,
                    help="configuration of the L-type case, a file or a preset's name ('same': "
                         "the main one; default: the preset ltype_tip)")
@@ -41,7 +45,12 @@ def cases(args):
         l_cfg = cfg
     else:
         l_cfg = load(args.l_config or L_TYPE_PRESET, args.overrides)
-    return cfg, comparison.cases(cfg, l_cfg)
+    names = [c.strip() for c in args.controllers.split(",") if c.strip()]
+    bad = [c for c in names if c not in ALL_CONTROLLERS]
+    if bad or not names:
+        raise UsageError(f"--controllers {args.controllers!r}: must be a comma list of "
+                         f"{', '.join(ALL_CONTROLLERS)}")
+    return cfg, comparison.cases(cfg, l_cfg, names)
 
 
 def run(args) -> int:

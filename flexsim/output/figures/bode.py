@@ -61,3 +61,24 @@ def bode(responses: dict, path, *, input_name: str, controller: str | None,
     fig.savefig(path, dpi=110, bbox_inches="tight")
     plt.close(fig)
     return path
+
+
+def loop_gain_curves(curves: dict, scales, path) -> Path:
+    """The sampled loop's spectral radius against a factor on the law's gains:
+    ``curves[(link, controller)]`` (len(scales),). Above 1: unstable."""
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    for (link, ctl), r in curves.items():
+        ax.loglog(scales, r, "-" if "damped" in link and "un" not in link else "--",
+                  label=f"{ctl}, {link}")
+    ax.axhline(1.0, color="k", lw=0.8)
+    ax.axvline(1.0, color="0.6", lw=0.8)
+    ax.set_xlabel("factor on the law's gains (1: Table 4.2)")
+    ax.set_ylabel("spectral radius of the 100 Hz loop")
+    ax.set_title("sampled experiment loop: stable below the line")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return path
