@@ -10,8 +10,9 @@ It sits above ``experiment`` and below ``run``: the plant needs ``fe`` and ``cha
 dispatcher needs the LQR/LQG designs to run them (tests/test_layers.py).
 """
 
+from .api import plant
 from .io import load, metadata, save
-from .plants import HUB_INPUT, MODELS, fe_plant, mujoco_plant, oscillatory_modes, plant
+from .plants import HUB_INPUT, MODELS, fe_plant, mujoco_plant, oscillatory_modes
 
 __all__ = ["HUB_INPUT", "MODELS", "fe_plant", "load", "metadata", "mujoco_plant",
            "oscillatory_modes", "plant", "save"]

@@ -33,7 +33,7 @@ from __future__ import annotations
 import control
 import numpy as np
 
-from controllers import CONTROLLERS, PztFeedback
+from controllers import PztFeedback
 
 from .. import chain, fe
 from .._mujoco import mujoco
@@ -50,34 +50,6 @@ def signal_names(n_patches: int) -> tuple[list[str], list[str]]:
     outs = (["tip_deflection_m", "hub_angle_rad"] + [f"a_pzt{i + 1}" for i in range(n_patches)]
             + [f"l_pzt{i + 1}" for i in range(n_patches)])
     return volts, outs
-
-
-def plant(cfg, model: str = "fe", controller=None) -> control.StateSpace:
-    """The linearised plant of ``cfg`` (see the module docstring). ``controller``: None (PZT
-    loop open), a PZT law's name or :class:`controllers.PztFeedback`, or a designed optimal
-    law (``flexsim.run.simulate.law_for(cfg, "lqr")``, ``"lqr_vmax"``, ``"lqg"``: the design
-    needs the maneuver, which the run layer builds). Raises ValueError on a bad ``model`` or
-    ``controller``."""
-    if model not in MODELS:
-        raise ValueError(f"model = {model!r}: must be one of {', '.join(MODELS)}")
-    from controllers.state_feedback import OPTIMAL, StateFeedback
-
-    if isinstance(controller, str) and controller in OPTIMAL:
-        raise ValueError(f"controller = {controller!r} needs its design, which needs the "
-                         f"maneuver: pass flexsim.run.simulate.law_for(cfg, {controller!r})")
-    if not (controller is None or isinstance(controller, (PztFeedback, StateFeedback))
-            or controller in CONTROLLERS):
-        raise ValueError(f"controller = {controller!r}: must be one of "
-                         f"{', '.join(CONTROLLERS + OPTIMAL)}")
-    G = fe_plant(cfg) if model == "fe" else mujoco_plant(cfg)
-    if controller is None:
-        return G
-    if isinstance(controller, StateFeedback):
-        from .design import closed_loop
-
-        return closed_loop(cfg, G, model, controller)
-    law = controller if isinstance(controller, PztFeedback) else PztFeedback.from_config(cfg, controller)
-    return with_velocity_feedback(G, law)
 
 
 def with_velocity_feedback(G: control.StateSpace, law) -> control.StateSpace:
