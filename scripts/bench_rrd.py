@@ -32,10 +32,11 @@ def main() -> int:
     sets = [a for kv in args.overrides for a in ("--set", kv)]
     rc = flexsim_main(["compare", "--out", str(out), "--json", *sets])
     took_compare = time.perf_counter() - t0
-    if rc != 0:
-        print(f"flexsim compare exited {rc}", file=sys.stderr)
-        return rc
     rrd = out / "compare.rrd"
+    if rc != 0:  # 1: a run in the table is not stable; its recording is still complete
+        print(f"flexsim compare exited {rc}", file=sys.stderr)
+        if rc != 1 or not rrd.exists():
+            return rc
     rerun = shutil.which("rerun") or str(Path(sys.executable).with_name("rerun"))
     t0 = time.perf_counter()
     ok = subprocess.run([rerun, "rrd", "verify", str(rrd)], capture_output=True, text=True)

@@ -10,7 +10,8 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-TINY = ["--set", "sim.duration_s=0.6", "--set", "maneuver.rise_time_s=0.3"]
+TINY = ["--set", "sim.duration_s=0.6", "--set", "maneuver.rise_time_s=0.3",
+        "--set", "maneuver.angle_deg=1"]  # short and gentle: no run saturates
 
 CASES = {
     "bench.py": (["--repeat", "1", "--grid", "3", *TINY],
