@@ -4,9 +4,10 @@
     FLEXSIM_JIT=0 .venv/bin/python scripts/bench.py     # the same step interpreted, for the ratio
 
 Printed from one run: each model's real-time factor and their ratio; the design map's time on
-one core (``--grid`` gains per axis, default the command's 101) and the ratio of one
-``flexsim design --json`` to one ``flexsim simulate --json``, both run in this process after a
-warm-up of each (issue 16's figures; ``--no-design`` leaves them out).
+one core (``--grid`` gains per axis, default the command's 101) and the ratio of the wall time
+of ``flexsim design --json`` to that of ``flexsim simulate --json``, each in its own process as a
+user runs them, after a warm-up run of each (issue 16's figures; ``--no-design`` leaves them
+out).
 
 One core: BLAS threads are limited to 1 (MuJoCo steps on one thread anyway). For each model it
 times the whole run (``flexsim.run.simulate.simulate``, the simulated window is ``sim.duration_s``)
@@ -157,12 +158,10 @@ def main() -> int:
 
 def bench_design(cfg, args) -> None:
     """The design map on one core, and `flexsim design --json` against `flexsim simulate --json`
-    (both in this process, each once warm first, so imports and compilation are not counted)."""
-    import contextlib
-    import io
+    (each in its own process, as a user runs them)."""
+    import subprocess
 
     from flexsim.analysis.design import maps
-    from flexsim.cli import main as cli
 
     maps.design_map(cfg, positions_m=[0.5], grid=3, workers=1, progress=False)  # load the kernel
     t = time.perf_counter()
@@ -173,11 +172,12 @@ def bench_design(cfg, args) -> None:
     sets = [a for kv in args.overrides for a in ("--set", kv)]
 
     def command(argv):
-        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
-            cli(argv + sets)
+        """Wall time of the command as a user runs it (its own process: imports included), the
+        second of two runs (the first fills Numba's and the OS's caches)."""
+        cmd = [sys.executable, "-m", "flexsim", *argv, *sets]
+        subprocess.run(cmd, capture_output=True, check=False)
         t = time.perf_counter()
-        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
-            cli(argv + sets)
+        subprocess.run(cmd, capture_output=True, check=False)
         return time.perf_counter() - t
 
     sim_s = command(["simulate", "--json"])
