@@ -197,6 +197,10 @@ def _result(cfg, law, model, profile, raw: Trajectory) -> Result:
             message = (f"a PZT voltage is still saturated at +-{law.v_max:g} V over the last "
                        f"{END_WINDOW_FRACTION:.0%} of the run: the loop is unstable, held by the "
                        f"amplifier limit")
+    if not stable and not raw.interrupted and volt.size:
+        message += _instability_detail(raw.t_s, volt, np.asarray(raw.a_signal_rad_s,
+                                                                  float).reshape(volt.shape),
+                                       law.v_max)
     warnings = _saturation_warnings(cfg, law, model, raw, volt)
     return Result(
         warnings=warnings, controller=law.name, model=model, timestep_s=cfg.sim.timestep_s,
@@ -237,3 +241,32 @@ def _saturation_warnings(cfg, law, model, raw: Trajectory, volt) -> tuple[str, .
                 f"slews diverged at 80 modes, not at {SATURATED_FE_MODES}): check with "
                 f"sim.fe_modes <= {SATURATED_FE_MODES} (docs/saturation.md)",)
     return ()
+
+
+def _instability_detail(t, volt, a_sig, v_max: float) -> str:
+    """What a run that lost stability shows (issue 12, item 4): the first patch to reach the
+    amplifier limit, and the frequency of the growing motion, the largest peak of the Hann-
+    windowed spectrum of that patch's A signal (the relative rotation rate of its ends) over the
+    last quarter of the run (at least 10 samples; refined between bins by a parabola). "" if no
+    patch saturated and the trace is too short to say."""
+    parts = []
+    hit = np.abs(volt) >= v_max * (1 - 1e-9)
+    patch = None
+    if hit.any():
+        first = np.where(hit.any(axis=0), hit.argmax(axis=0), len(t))
+        patch = int(np.argmin(first))
+        parts.append(f"patch {patch + 1} saturated first, at t = {t[first[patch]]:.4g} s")
+    else:
+        patch = int(np.argmax(np.abs(a_sig).max(axis=0)))
+    tail = slice(max(0, len(t) - max(10, len(t) // 4)), len(t))
+    y = a_sig[tail, patch] - a_sig[tail, patch].mean()
+    if len(y) >= 10 and np.any(y):
+        dt = float(t[1] - t[0])
+        spec = np.abs(np.fft.rfft(y * np.hanning(len(y))))
+        k = int(np.argmax(spec[1:])) + 1
+        if 1 <= k < len(spec) - 1:
+            a, b, c = np.log(spec[k - 1:k + 2] + 1e-300)
+            k = k + 0.5 * (a - c) / (a - 2 * b + c) if a - 2 * b + c != 0 else k
+        parts.append(f"its motion grows at about {k / (len(y) * dt):.3g} Hz (patch "
+                     f"{patch + 1}'s A signal over the last {len(y) * dt:.3g} s)")
+    return ("; " + "; ".join(parts)) if parts else ""

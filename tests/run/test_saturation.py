@@ -40,3 +40,29 @@ def test_a_saturated_run_at_an_unconverged_resolution_warns():
     assert len(fe.warnings) == 1 and "sim.fe_modes <= 20" in fe.warnings[0]
     # an unsaturated run at the same settings does not warn
     assert simulate(config.load(), "composite", "mujoco").warnings == ()
+
+
+def test_an_unstable_run_names_the_first_patch_to_saturate_and_the_growing_frequency():
+    """Item 4, on a made-up trace: patch 2 reaches the limit first (at 0.5 s) and its A signal
+    grows at 37 Hz; the message says both (the frequency within 2 %)."""
+    from flexsim.run.simulate import _instability_detail
+
+    t = np.arange(0.0, 4.0, 1e-3)
+    a = np.zeros((len(t), 3))
+    a[:, 1] = np.exp(0.8 * t) * np.sin(2 * np.pi * 37.0 * t)
+    a[:, 0] = 0.1 * np.sin(2 * np.pi * 5.0 * t)
+    volt = np.clip(-400.0 * a, -200.0, 200.0)
+    volt[t < 0.5, 1] = 0.0
+    volt[t < 0.9, 0] = np.clip(volt[t < 0.9, 0], -10, 10)
+    text = _instability_detail(t, volt, a, 200.0)
+    assert "patch 2 saturated first, at t = " in text
+    t_sat = float(text.split("saturated first, at t = ")[1].split(" s")[0])
+    assert 0.5 <= t_sat < 0.5 + 1 / 37.0  # the first crest of the limit after it is let loose
+    f = float(text.split("grows at about ")[1].split(" Hz")[0])
+    assert abs(f - 37.0) < 0.02 * 37.0
+
+
+def test_the_fast_slew_message_says_where_it_went_unstable():
+    r = simulate(config.load(None, ["maneuver.rise_time_s=2", "sim.duration_s=15"]),
+                 "composite", "mujoco")
+    assert not r.stable and "saturated first, at t = " in r.message and " Hz " in r.message
