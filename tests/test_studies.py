@@ -140,3 +140,27 @@ def test_saturation_study_shows_the_dissipative_bound_and_the_refinement(tmp_pat
     ref = [x for x in r.refinement if x.diff_ref == 0.0]
     assert len(ref) == 1 and ref[0].model == "mujoco"  # the finest MuJoCo run is the reference
     assert all(np.isfinite(x.diff_ref) for x in r.refinement)
+
+
+@pytest.mark.slow
+def test_control_study_quick_finds_what_its_page_states():
+    """scripts/control_study.py --quick (issue 14): on the damped link every law, LQR and LQG
+    included, is stable on both models; LQR's first design point has the composite law's peak
+    voltage on the FE run (within 2 %); the 100 Hz loop has no gain margin on the undamped link
+    and a gain margin above 1 on the experiment's damped one."""
+    import control_study
+
+    with threadpool_limits(1):
+        st = control_study.run(quick=True)
+        rows, _, _ = control_study.margin_study(quick=True)
+    damped = list(control_study.LINKS)[1]
+    for case in control_study.CASES:
+        for model in ("fe", "mujoco"):
+            assert st.runs[(damped, case, model)].stable, (case, model)
+    peak = {c: max(st.runs[(damped, c, "fe")].metrics.max_voltage_v) for c in ("composite", "lqr")}
+    assert peak["lqr"] == pytest.approx(peak["composite"], rel=0.02)
+    for (link, zeta, ctl), m in rows.items():
+        if zeta == 0:
+            assert m.gain_margin == 0, (link, ctl)
+        else:
+            assert m.gain_margin is None or m.gain_margin > 1.0, (link, ctl)
