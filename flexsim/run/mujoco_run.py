@@ -143,7 +143,7 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
     T = cfg.sim.duration_s if duration_s is None else duration_s
     n_steps = int(round(T / h))
     model, data, sig, ex = prepare(cfg, law if sampled is None else sampled.internal_law)
-    w_max = check_step(model, cfg)
+    w_max = check_step(model, cfg, law)
     if sampled is not None:
         sampled.attach(model, sig, ex["hub_qpos"])
         law = sampled.internal_law
@@ -356,19 +356,101 @@ def omega_max(model) -> float:
     return float(np.sqrt(np.abs(scipy.linalg.eigh(k, full, eigvals_only=True)).max()))
 
 
-def check_step(model, cfg) -> float:
-    """Raise :class:`flexsim.config.ConfigError` before a run whose step breaks the explicit
-    spring limit ``h < 2/omega_max`` of the chain (MuJoCo's joint springs are explicit, so such a
-    run can only blow up); the message names the largest step that holds. Returns omega_max
-    (rad/s)."""
+STEP_GUARD_REFERENCE_S = 1e-4   # the step whose growth rates stand for the continuous loop's
+STEP_GUARD_MARGIN_1_S = 1.0     # a step may add at most this growth rate (1/s), plus 10 %
+
+
+def step_map(cfg, law, h: float) -> np.ndarray:
+    """The one-step map of the linearised closed loop at rest at step ``h``, (2 nv, 2 nv) on
+    (dq, dv): MuJoCo's step with ``cfg``'s integrator and the law's A part (implicit where the
+    integrator makes it so; :func:`mujoco.mjd_transitionFD`, centred), then the L part's
+    backward-Euler correction ``v <- (I - G S) v``, ``q <- q - h G S v`` (:class:`LPart`)."""
+    from dataclasses import replace
+
+    c = replace(cfg, sim=replace(cfg.sim, timestep_s=float(h)))
+    model, data, sig, ex = prepare(c, law)
+    mujoco.mj_forward(model, data)
+    nv = model.nv
+    a = np.zeros((2 * nv + model.na, 2 * nv + model.na))
+    mujoco.mjd_transitionFD(model, data, 1e-6, 1, a, None, None, None)
+    a = a[:2 * nv, :2 * nv]
+    l_part = LPart(model, sig, ex, law)
+    if np.any(l_part.s_full):
+        gs = ex["gain"] @ l_part.s_full
+        corr = np.eye(2 * nv)
+        corr[:nv, nv:] -= h * gs
+        corr[nv:, nv:] -= gs
+        a = corr @ a
+    return a
+
+
+def growth_rate(cfg, law, h: float) -> float:
+    """The largest growth rate (1/s) of the linearised closed loop stepped at ``h``:
+    ``log(spectral radius of step_map) / h``."""
+    rho = float(np.abs(np.linalg.eigvals(step_map(cfg, law, h))).max())
+    return float(np.log(max(rho, 1e-300)) / h)
+
+
+_GUARD: dict = {}
+
+
+def _step_holds(cfg, law, h: float, reference: float) -> bool:
+    g = growth_rate(cfg, law, h)
+    return bool(np.isfinite(g) and g <= max(reference, 0.0) * 1.1 + STEP_GUARD_MARGIN_1_S)
+
+
+def _largest_step(cfg, law, h: float) -> float | None:
+    """None if step ``h`` holds for ``law`` (:func:`check_step`), else the largest that does."""
+    from dataclasses import replace
+
+    ref_cfg = replace(cfg, chain=replace(cfg.chain, integrator="implicitfast"))
+    reference = growth_rate(ref_cfg, law, STEP_GUARD_REFERENCE_S)
+    if _step_holds(cfg, law, h, reference):
+        return None
+    lo = h
+    while lo > 1e-8 and not _step_holds(cfg, law, lo, reference):
+        lo /= 2.0
+    hi = 2.0 * lo
+    for _ in range(12):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if _step_holds(cfg, law, mid, reference) else (lo, mid)
+    return lo
+
+
+def check_step(model, cfg, law=None) -> float:
+    """Raise :class:`flexsim.config.ConfigError` before a run whose step will diverge. The
+    closed loop linearised at rest (:func:`step_map`: the chain with its integrator and the law
+    wired in) must grow no faster at this step than the same loop does at
+    :data:`STEP_GUARD_REFERENCE_S` with ``implicitfast`` (the continuous loop's own rates: a law
+    that is unstable in fact, L-type on three patches, still runs and shows it), within
+    :data:`STEP_GUARD_MARGIN_1_S` 1/s and 10 %. That must hold for ``law`` and for the loop with
+    every PZT channel clipped (the hub-only loop: a clipped channel loses the implicit damping
+    its A part gives, so a saturating slew runs on it; docs/saturation.md). The message names
+    the largest step that holds (bisection). Without ``law``, the hub-only loop alone. Cached on
+    the model's key, the gains, the integrator and the step. Returns omega_max (rad/s), the
+    chain's highest spring frequency."""
+    from controllers import PztFeedback
+
     from ..config import ConfigError
 
-    h, w = model.opt.timestep, omega_max(model)
-    if h * w >= 2.0:
-        raise ConfigError(
-            f"sim.timestep_s = {h:g}: the MuJoCo chain ({cfg.sim.bodies} bodies) has a spring mode "
-            f"at omega_max = {w:.0f} rad/s, so its explicit joint springs need a step below "
-            f"2/omega_max = {2.0 / w:.3g} s; use sim.timestep_s <= {_round_down(1.75 / w):g}")
+    n = len(cfg.patches)
+    hub = PztFeedback("hub", np.zeros(n), np.zeros(n), float(cfg.pzt.max_voltage_v))
+    laws = [hub] if law is None or not (np.any(law.k_L) or np.any(law.k_A)) else [law, hub]
+    h, w = float(model.opt.timestep), omega_max(model)
+    for lw in laws:
+        key = (chain.model_key(cfg), cfg.chain.integrator, cfg.maneuver.mode, h,
+               tuple(np.asarray(lw.k_L, float)), tuple(np.asarray(lw.k_A, float)))
+        if key not in _GUARD:
+            _GUARD[key] = _largest_step(cfg, lw, h)
+        largest = _GUARD[key]
+        if largest is not None:
+            which = ("every PZT channel clipped (as when the amplifier saturates)"
+                     if len(laws) == 2 and lw is hub else f"the {laws[0].name} law")
+            raise ConfigError(
+                f"sim.timestep_s = {h:g}: with chain.integrator = {cfg.chain.integrator} and "
+                f"{which}, the linearised closed loop grows faster at this step than the loop "
+                f"itself does (the run would diverge); the largest step that holds is "
+                f"{largest:.3g} s: use sim.timestep_s <= {_round_down(0.9 * largest):g}")
     return w
 
 

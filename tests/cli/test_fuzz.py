@@ -177,8 +177,10 @@ RUN_CASES = [
                     "--set", "sim.duration_s=0.05"], None),
     ("run kp=1e12", ["simulate", "--json", "--set", "sim.duration_s=2",
                      "--set", "hub.kp_nm_per_rad=1e12"], "diverged at t = "),
+    # Euler at the default step: refused before it runs by the closed-loop step guard (issue
+    # 16), exit 2 naming sim.timestep_s and the largest step that holds
     ("run Euler", ["simulate", "--json", "--set", "sim.duration_s=2",
-                   "--set", "chain.integrator=Euler"], "diverged at t = "),
+                   "--set", "chain.integrator=Euler"], "sim.timestep_s"),
     ("run csv", ["simulate", "--json", "--set", "sim.duration_s=0.05", "--csv", "{tmp}/r.csv"],
      None),
     ("run patch edge 1e-13", ["modes", "--json", "--model", "mujoco",

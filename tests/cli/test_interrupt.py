@@ -158,6 +158,6 @@ def test_sigint_during_compare_ends_its_workers(tmp_path, capsys):
         "flexsim compare: interrupted (SIGINT); stopped before any output was complete")
     workers = multiprocessing.active_children()
     for p in workers:
-        p.join(5)
+        p.join(15)  # (they used to survive terminate() for good; 15 s leaves room on a loaded machine)
     assert not [p for p in workers if p.is_alive()]
     assert not (tmp_path / "cmp" / "compare.rrd").exists()

@@ -17,10 +17,11 @@ from flexsim.run.simulate import law_for, simulate
 # "stable" with a 1 m tip peak. Euler: the PZT and hub velocity terms explicit; MuJoCo flags a bad
 # acceleration at 0.024 s, flexsim used to report 0.999 s (the first check after the reset).
 STIFF_HUB = ["sim.duration_s=2", "hub.kp_nm_per_rad=1e12"]
-EULER = ["sim.duration_s=2", "chain.integrator=Euler"]
-# MuJoCo's own warning time in the Euler case (its bad-acceleration warning at 1 ms steps):
-# flexsim's first bad state (a hinge past 1 rad) comes no later.
-EULER_MUJOCO_WARNS_S = 0.024
+# L-type feedback on the three patches: unstable in fact (a mode grows at ~2e3 1/s, (2.46)), so
+# the step guard lets it run (issue 16) and the run must say where it blew up. (The issue's
+# Euler case is now refused before it runs: tests/run/test_step_guard.py.)
+L_THREE_PATCHES = ["sim.duration_s=2"]
+CASES = {"kp=1e12": (STIFF_HUB, "composite", 0.024), "L on three patches": (L_THREE_PATCHES, "L", 2.0)}
 
 
 def test_prepare_turns_the_auto_reset_off():
@@ -29,20 +30,21 @@ def test_prepare_turns_the_auto_reset_off():
     assert model.opt.disableflags & int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)
 
 
-@pytest.mark.parametrize("overrides", [STIFF_HUB, EULER], ids=["kp=1e12", "Euler"])
-def test_divergence_is_reported_at_its_first_bad_step(overrides):
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_divergence_is_reported_at_its_first_bad_step(case):
     """(The one step, flexsim.run._kernels, is checked interpreted against compiled in
     tests/run/test_kernels.py; the check here is between its chunks, the same either way.)"""
+    overrides, law, latest = CASES[case]
     cfg = config.load(None, overrides)
-    res = simulate(cfg, "composite", "mujoco")
+    res = simulate(cfg, law, "mujoco")
     assert not res.stable
     t_div = float(res.message.split("t = ")[1].split(" s")[0])
     # the series end at the step that went wrong, and every state kept is sane
     assert res.t_s[-1] == pytest.approx(t_div, abs=1e-9)
-    assert t_div <= EULER_MUJOCO_WARNS_S
+    assert t_div <= latest
     assert np.all(np.isfinite(res.tip_deflection_m)) and np.abs(res.tip_deflection_m).max() < 1.0
     # the step after the last kept state is bad: rerunning one step further shows it
-    longer = mujoco_run.run(cfg, law_for(cfg, "composite"), maneuver.build(cfg),
+    longer = mujoco_run.run(cfg, law_for(cfg, law), maneuver.build(cfg),
                             duration_s=res.t_s[-1] + 2 * cfg.sim.timestep_s)
     assert not longer.stable and longer.t_s[-1] == res.t_s[-1]
 
