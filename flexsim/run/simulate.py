@@ -197,10 +197,9 @@ def _result(cfg, law, model, profile, raw: Trajectory) -> Result:
             message = (f"a PZT voltage is still saturated at +-{law.v_max:g} V over the last "
                        f"{END_WINDOW_FRACTION:.0%} of the run: the loop is unstable, held by the "
                        f"amplifier limit")
+    a_sig = np.asarray(raw.a_signal_rad_s).reshape(volt.shape)
     if not stable and not raw.interrupted and volt.size:
-        message += _instability_detail(raw.t_s, volt, np.asarray(raw.a_signal_rad_s,
-                                                                  float).reshape(volt.shape),
-                                       law.v_max)
+        message += _instability_detail(raw.t_s, volt, a_sig, law.v_max)
     warnings = _saturation_warnings(cfg, law, model, raw, volt)
     return Result(
         warnings=warnings, controller=law.name, model=model, timestep_s=cfg.sim.timestep_s,
@@ -208,7 +207,7 @@ def _result(cfg, law, model, profile, raw: Trajectory) -> Result:
         hub_rate_rad_s=raw.hub_rate_rad_s, hub_ref_rad=raw.hub_ref_rad,
         hub_torque_nm=raw.hub_torque_nm, tip_deflection_m=raw.tip_deflection_m,
         voltage_v=volt, force_n=block_force_per_volt(cfg) * volt,
-        a_signal_rad_s=np.asarray(raw.a_signal_rad_s).reshape(volt.shape),
+        a_signal_rad_s=a_sig,
         l_signal_m_s=np.asarray(raw.l_signal_m_s).reshape(volt.shape),
         kinetic_j=raw.kinetic_j, strain_j=raw.strain_j, hub_spring_j=raw.hub_spring_j,
         hub_power_w=raw.hub_power_w, pzt_power_w=raw.pzt_power_w,
