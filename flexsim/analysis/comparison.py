@@ -63,8 +63,14 @@ def run_all(jobs, n_proc: int) -> list:
             workers = {*(getattr(pool, "_processes", None) or {}).values(),
                        *multiprocessing.active_children()}
             pool.shutdown(wait=False, cancel_futures=True)
+            workers |= set(multiprocessing.active_children())  # one started meanwhile
             for proc in workers:
                 proc.terminate()
+            for proc in workers:  # one still in its start-up may hold the inherited handler
+                proc.join(2.0)
+                if proc.is_alive():
+                    proc.kill()
+                    proc.join(2.0)
             raise
         pool.shutdown()
         return out
