@@ -149,6 +149,57 @@ def l_correction(qvel, qpos, force, pz, s_full, gain, h_gain, dof_q, lo, hi, v_l
     add_correction(qvel, qpos, gain, h_gain, dof_q, v_l)
 
 
+# A PZT ctrl beyond any voltage: the actuator's force limit then clamps the channel (held at the
+# limit over the step, MuJoCo dropping its implicit A part): :func:`end_violation`'s re-step.
+HOLD_CTRL = 1.0e9   # below mujoco.mjMAXVAL (1e10), which MuJoCo would warn of as a bad ctrl
+
+
+@_compile
+def end_violation(qvel, force, ctrl, pz, s_full, gain, tendon_w, k_A, v_max, v_l):
+    """After one ``mj_step`` of a law with an L part under plain clipping: the L part
+    ``V_L = -S qvel`` (backward Euler, written into ``v_l``), where a channel the actuator's
+    force limit clamped at the step's start (held at +-v_max over the step, ``|force| = v_max``)
+    keeps only the part of V_L that brings its voltage back inside (as :func:`l_correction`);
+    then the first channel left implicit whose voltage acting over the step, at its end,
+    ``ctrl_i - k_A,i a_i+ + V_L,i`` with ``a+ = W (qvel + G V_L)``, is beyond +-v_max.
+    Returns ``(i, sign)`` of that channel, ``(-1, 0)`` when none: the step then stands, else
+    the caller takes it again with channel i held at ``sign v_max`` (``ctrl = sign``
+    :data:`HOLD_CTRL`: the force limit holds it). So a channel enters the limit on the voltage
+    that would act over the step (backward Euler in the clipped law), not on the one at its
+    start: a start-of-step decision alternated between the limit and the implicit law from one
+    step to the next, the one-step relay cycle of docs/saturation.md, whose trace moved with
+    every halving of the step. Leaving the limit is decided at the step's start (the force
+    limit's), which keeps the held channel's voltage explicit, never a cancellation of the
+    implicit A part through ``G`` (measured at rest: at large deflections its error, times the
+    A part's stiffness, grew a held channel's motion at fine steps)."""
+    p = len(pz)
+    nv = len(qvel)
+    for i in range(p):
+        acc = 0.0
+        for j in range(nv):
+            acc += s_full[i, j] * qvel[j]
+        v_l[i] = -acc
+        if abs(force[pz[i]]) >= v_max:   # clamped: only back inside
+            total = force[pz[i]] + v_l[i]
+            v_l[i] = min(max(total, -v_max), v_max) - force[pz[i]]
+    worst, sign = -1, 0.0
+    excess = 0.0
+    for i in range(p):
+        if abs(force[pz[i]]) >= v_max:
+            continue
+        a_end = 0.0
+        for j in range(nv):
+            dv = 0.0
+            for k in range(p):
+                dv += gain[j, k] * v_l[k]
+            a_end += tendon_w[i, j] * (qvel[j] + dv)
+        volt = ctrl[pz[i]] - k_A[i] * a_end + v_l[i]
+        if abs(volt) - v_max > excess:
+            worst, excess = i, abs(volt) - v_max
+            sign = 1.0 if volt > 0.0 else -1.0
+    return worst, sign
+
+
 # The kernels' clip mode: each channel's voltage interval is +-v_max, the dissipative law's or
 # A-priority clipping's (controllers.PztFeedback.bounds).
 CLIP_NONE, CLIP_DISSIPATIVE, CLIP_A_PRIORITY = 0, 1, 2
@@ -198,6 +249,13 @@ def dissipative_step(qvel, qpos, force, pz, gain, h_gain, dof_q, tendon_w, kl_fu
     lg = kl_full @ gain
     a_free = tendon_w @ qvel
     kl_free = kl_full @ qvel
+    for i in range(p):
+        if not (np.isfinite(a_free[i]) and np.isfinite(kl_free[i])):
+            # the step blew up: no correction (the run's divergence check reports it; solving
+            # with it would raise inside the compiled loop)
+            for k in range(p):
+                v_l[k] = 0.0
+            return
     state = np.zeros(p, np.int64)   # 0 free, 1 A part alone, 2 held at target
     target = np.zeros(p)
     u = np.zeros(p)
@@ -264,11 +322,17 @@ def step_range(m_addr, d_addr, n0, n1, external, prescribed, th_d, th_d1, th_d2,
     ``hub_dfdv``: d(hub actuator force)/d(hub rate) that the integrator treats implicitly
     (``-kv``; 0 where it does not): the logged hub force is the one the step applied,
     ``actuator_force + hub_dfdv (v+ - v)`` (``actuator_force`` is evaluated at the step's start,
-    ``-kv v``; the step applies ``-kv v+``). Only the log changes, never the state."""
+    ``-kv v``; the step applies ``-kv v+``). Only the log changes, never the state.
+    Returns the number of steps taken again (:func:`end_violation`): each advanced MuJoCo's
+    ``time`` by one more step, which the caller takes back."""
     p = len(pz)
     v_l = np.zeros(max(p, 1))
     lo = np.full(max(p, 1), -v_max)
     hi = np.full(max(p, 1), v_max)
+    held_ctrl = np.zeros(max(p, 1))
+    save_q = np.zeros(len(qpos))
+    save_v = np.zeros(len(qvel))
+    resteps = 0
     for n in range(n0, n1):
         if not external:
             set_reference(n, prescribed, th_d, th_d1, th_d2, arm, hub_q, hub_dof, hub_act, qpos,
@@ -276,9 +340,30 @@ def step_range(m_addr, d_addr, n0, n1, external, prescribed, th_d, th_d1, th_d2,
         if log:
             log_qpos[n, :] = qpos
             log_qvel[n, :] = qvel
+        elif use_l and dissip == CLIP_NONE:
+            save_q[:] = qpos
+            save_v[:] = qvel
         if dissip == CLIP_DISSIPATIVE:
             dissipative_bounds(qvel, tendon_w, v_max, lo, hi)
         _mj_step(m_addr, d_addr)
+        if use_l and dissip == CLIP_NONE:
+            # a channel whose voltage at the step's end is beyond the limit: the step again,
+            # that channel held there (end_violation); at most once per channel
+            for i in range(p):
+                held_ctrl[i] = ctrl[pz[i]]
+            for _ in range(p + 1):
+                k, sgn = end_violation(qvel, force, ctrl, pz, s_full, gain, tendon_w, k_A,
+                                       v_max, v_l)
+                if k < 0:
+                    break
+                qpos[:] = log_qpos[n, :] if log else save_q
+                qvel[:] = log_qvel[n, :] if log else save_v
+                ctrl[pz[k]] = sgn * HOLD_CTRL
+                if not external:
+                    set_reference(n, prescribed, th_d, th_d1, th_d2, arm, hub_q, hub_dof,
+                                  hub_act, qpos, qvel, ctrl, qfrc)
+                _mj_step(m_addr, d_addr)
+                resteps += 1
         if dissip == CLIP_A_PRIORITY:
             a_priority_bounds(force, pz, v_max, lo, hi)
         if log:
@@ -290,12 +375,22 @@ def step_range(m_addr, d_addr, n0, n1, external, prescribed, th_d, th_d1, th_d2,
                              lo, hi, v_l)
             if log:
                 log_vl[n, :] = v_l[:p]
+        elif use_l and dissip == CLIP_NONE:
+            add_correction(qvel, qpos, gain, h_gain, dof_q, v_l[:p])
+            for i in range(p):
+                ctrl[pz[i]] = held_ctrl[i]
+                # logged: the law at the step's start, clipped (the amplifier's output there)
+                total = force[pz[i]] + v_l[i]
+                v_l[i] = min(max(total, -v_max), v_max) - force[pz[i]]
+            if log:
+                log_vl[n, :] = v_l[:p]
         elif use_l:
             l_correction(qvel, qpos, force, pz, s_full, gain, h_gain, dof_q, lo, hi, v_l)
             if log:
                 log_vl[n, :] = v_l[:p]
         if prescribed and log:
             log_qacc[n] = qacc[hub_dof]
+    return resteps
 
 
 @_compile

@@ -55,7 +55,10 @@ from .maneuver import Profile
 from .result import Trajectory
 
 FRAME_RATE_HZ = 50.0
-CHECK_EVERY = 200  # steps between divergence checks
+CHECK_EVERY = 200  # steps between divergence checks (and sensitivity refreshes: LPart.refresh)
+# A hinge turned by more than this since the L part's sensitivity G was measured: measure it
+# again (LPart.refresh). The thesis's slew bends a hinge by ~1e-4 rad: it never refreshes.
+SENSITIVITY_REFRESH_RAD = 2e-3
 PROGRESS_EVERY = 1000  # steps between progress reports
 PRESCRIBED_ARMATURE_FACTOR = 1.0e4
 
@@ -207,14 +210,14 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
     while n <= n_steps:
         end = min(n_steps + 1, (n // CHECK_EVERY + 1) * CHECK_EVERY)
         if sampled is None:
-            kernel(m_addr, d_addr, n, end, *args)
+            data.time -= kernel(m_addr, d_addr, n, end, *args) * h
         else:  # the sampled loop sets the controls between steps, from the state it senses
             for k in range(n, end):
                 _kernels.set_reference(k, *args[REFERENCE_ARGS])
                 hub_ctrl, d_ctrl[pz] = sampled.control(t_all[k], data)
                 if not prescribed:
                     d_ctrl[hub_act] = hub_ctrl
-                kernel(m_addr, d_addr, k, k + 1, *args)
+                data.time -= kernel(m_addr, d_addr, k, k + 1, *args) * h
         n0, n = n, end
         bad = first_bad_state(qpos[n0:end], qvel[n0:end], d_qpos, d_qvel,
                               qvel[n0 - 1] if n0 else None, hq, h, data.warning)
@@ -229,6 +232,7 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
             break
         if progress is not None and end % PROGRESS_EVERY == 0:
             progress(PROGRESS_EVERY)
+        l_part.refresh(d_qpos)
     sl = slice(0, last + 1)
     qpos, qvel, force = qpos[sl], qvel[sl], force[sl]
     force[:, pz] += v_l[sl]
@@ -537,19 +541,29 @@ def _dof_qpos(model) -> np.ndarray:
     return np.array([model.jnt_qposadr[model.dof_jntid[k]] for k in range(model.nv)])
 
 
-def _ctrl_sensitivity(model, actuator_ids) -> np.ndarray:
+def _ctrl_sensitivity(model, actuator_ids, qpos=None, data=None,
+                      out: np.ndarray | None = None) -> np.ndarray:
     """(nv, p) change of the next velocity per unit ctrl of each PZT actuator over one step, at
-    rest. The step is affine in ctrl while no force saturates, so this is exact there; it
-    varies with the configuration only through the mass matrix (second order in deflection)."""
-    data = mujoco.MjData(model)
-    mujoco.mj_step(model, data)
-    v0 = data.qvel.copy()
-    out = np.zeros((model.nv, len(actuator_ids)))
-    for i, aid in enumerate(actuator_ids):
+    the configuration ``qpos`` (None: at rest) with the chain at rest there (no velocity: no
+    force is clamped). The step is affine in ctrl while no force saturates, so this is exact
+    there; it varies with the configuration through the mass matrix (second order in the
+    deflection about the straight link, first order about a bent one). ``data``: a scratch
+    MjData to step (made here if None); ``out``: written in place if given."""
+    data = mujoco.MjData(model) if data is None else data
+    out = np.zeros((model.nv, len(actuator_ids))) if out is None else out
+
+    def step(aid):
         mujoco.mj_resetData(model, data)
-        data.ctrl[aid] = 1.0
+        if qpos is not None:
+            data.qpos[:] = qpos
+        if aid is not None:
+            data.ctrl[aid] = 1.0
         mujoco.mj_step(model, data)
-        out[:, i] = data.qvel - v0
+        return data.qvel.copy()
+
+    v0 = step(None)
+    for i, aid in enumerate(actuator_ids):
+        out[:, i] = step(aid) - v0
     return out
 
 
@@ -579,7 +593,8 @@ def wire_law(model, sig, ex, law) -> "LPart":
     measured again (it depends on them: ``ex["gain"]`` is updated), and its L-type part as the
     :class:`LPart` returned."""
     _set_a_part(model, sig, ex["c"], law)
-    ex["gain"] = _ctrl_sensitivity(model, sig.pzt_actuator_ids)
+    ex["gain"] = _ctrl_sensitivity(model, sig.pzt_actuator_ids)   # at rest: measured again
+    ex["gain_q"] = np.zeros(len(sig.hinge_qpos))                   # where the link is
     return LPart(model, sig, ex, law)
 
 
@@ -600,8 +615,6 @@ class LPart:
                                 k_L[:, None] * ex["lmat"]) if p else np.zeros((0, len(hv)))
         self.s_full = np.zeros((p, model.nv))
         self.s_full[:, hv] = s_mat
-        self.gain = ex["gain"]
-        self.h_gain = model.opt.timestep * ex["gain"]
         self.dof_q = np.asarray(ex["dof_q"], np.int64)
         self.pz = np.asarray(sig.pzt_actuator_ids, np.int64)
         self.v_max = float(law.v_max)
@@ -612,6 +625,50 @@ class LPart:
         self.kl_full = np.zeros((p, model.nv))   # K_L L on qvel (the dissipative step's)
         self.kl_full[:, hv] = k_L[:, None] * ex["lmat"]
         self.k_A = np.asarray(law.k_A, float).copy()
+        self._k_L, self._lmat, self._hv = k_L, ex["lmat"], hv
+        self._model, self._pz = model, list(sig.pzt_actuator_ids)
+        self._hq = np.asarray(sig.hinge_qpos)
+        # G and the hinge angles it was measured at live in ``ex`` (the run's, from prepare):
+        # refresh() rewrites them in place, so that an LPart made again (step_once) goes on
+        # from them
+        self.gain = ex["gain"]
+        self._q_measured = ex.setdefault("gain_q", np.zeros(len(self._hq)))
+        self.h_gain = model.opt.timestep * self.gain
+        self._ex = ex
+        self.refreshes = 0
+
+    def refresh(self, qpos) -> bool:
+        """Measure ``G`` again at the configuration ``qpos`` when a hinge has turned by more
+        than :data:`SENSITIVITY_REFRESH_RAD` since it was measured, and with it ``S``; the
+        arrays the compiled step reads are rewritten in place. Returns whether it did.
+
+        Why. The correction ``qvel += G u`` stands for MuJoCo's own response to the control,
+        ``h (M + h D)^-1 B`` (``D`` the implicit damping, the A part's among it). Where
+        ``h D >> M`` (the A part is stiff: its damping rate on the patch's local motion is
+        ~4e5 1/s) that response is ``D^-1 B - D^-1 M D^-1 B / h + ...``, so an error in ``M``
+        (``G`` measured on the straight link, used on a bent one) enters with ``1/h``: on the
+        2 s slew (tip 28 % of the length) the composite run moved away from its own limit with
+        every halving of the step (post-slew RMS 162.8, 162.9, 163.3, 164.0, 165.3, 168.2 mm from
+        1 ms to 31 us, unsaturated); measured where the link is, the halvings converge
+        (162.62 to 162.57 mm) and the saturated runs with them (docs/saturation.md)."""
+        if not self.active or not len(self._pz):
+            return False
+        q = np.asarray(qpos)[self._hq]
+        if np.abs(q - self._q_measured).max() <= SENSITIVITY_REFRESH_RAD:
+            return False
+        scratch = self._ex.get("scratch")
+        if scratch is None:
+            scratch = self._ex["scratch"] = mujoco.MjData(self._model)
+        _ctrl_sensitivity(self._model, self._pz, qpos, scratch, self.gain)
+        self.h_gain[:] = self._model.opt.timestep * self.gain
+        p = len(self._k_L)
+        if p and np.any(self._k_L != 0.0):
+            self.s_full[:, self._hv] = np.linalg.solve(
+                np.eye(p) + self._k_L[:, None] * (self._lmat @ self.gain[self._hv]),
+                self._k_L[:, None] * self._lmat)
+        self._q_measured[:] = q
+        self.refreshes += 1
+        return True
 
 
 def step_once(model, data, sig, ex, law, profile, l_part: LPart | None = None,
@@ -627,7 +684,11 @@ def step_once(model, data, sig, ex, law, profile, l_part: LPart | None = None,
         np.zeros((1, len(l_part.pz))), np.zeros(1))
     args = kernel_args(data, sig, ex, l_part, False, ref, logs, use_l=l_part.active,
                        log=voltages is not None)
-    _kernels.step_range(model._address, data._address, 0, 1, *args)
+    h = model.opt.timestep
+    if int(round(data.time / h)) % CHECK_EVERY == 0:   # where run() refreshes, between chunks
+        l_part.refresh(data.qpos)
+    again = _kernels.step_range(model._address, data._address, 0, 1, *args)
+    data.time -= again * h
     if voltages is not None:
         voltages[:] = logs[2][0, l_part.pz] + logs[3][0]
 

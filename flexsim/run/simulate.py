@@ -62,10 +62,8 @@ END_WINDOW_FRACTION = 0.1  # saturation over this last part of the run: unstable
 # docs/saturation.md tabulates the ratio of the strategy map's saturated runs).
 DECAY_RATIO = 3.0
 # A run that saturates is a switching system (docs/saturation.md, scripts/studies/saturation.py):
-# on fast slews the MuJoCo chain's trace moved by up to 30 % of its peak between 1 ms
-# (h omega_max = 1.7) and the finest step, and the FE model's verdict depended on its undamped
-# high modes (diverged at the default 80, not at 20). Such runs get a warning.
-SATURATED_H_OMEGA = 0.5
+# on fast slews the FE model's verdict depended on its undamped high modes (it diverged with 20
+# to 80 modes at 1 ms, not with 10 or fewer). Such runs get a warning.
 SATURATED_FE_MODES = 10
 # Beyond this fraction of the link's length the tip deflection is no longer small: a warning.
 LINEAR_DEFLECTION_FRACTION = 0.1
@@ -312,20 +310,12 @@ def _window_warnings(cfg, profile) -> tuple[str, ...]:
 
 def _saturation_warnings(cfg, law, model, raw: Trajectory, volt) -> tuple[str, ...]:
     """One line if the run saturated at a resolution that docs/saturation.md found not
-    converged for saturated runs: MuJoCo with h omega_max > :data:`SATURATED_H_OMEGA`, FE with
-    more than :data:`SATURATED_FE_MODES` modes."""
+    converged for saturated runs: FE with more than :data:`SATURATED_FE_MODES` modes. (The
+    MuJoCo chain, whose step clips at its end with the L part's sensitivity measured where the
+    link is, is converged on those slews from the default step: none.)"""
     if not volt.size or not np.any(np.abs(volt) >= law.v_max * (1 - 1e-9)):
         return ()
-    h = cfg.sim.timestep_s
-    ran_to_end = raw.t_s[-1] >= cfg.sim.duration_s - 0.5 * h
-    if model == "mujoco" and ran_to_end:  # (a MuJoCo blow-up says enough by itself)
-        w = float(raw.info.get("omega_max_rad_s", 0.0))
-        if h * w > SATURATED_H_OMEGA:
-            return (f"the PZT voltage saturated; at sim.timestep_s = {h:g} the chain's "
-                    f"h omega_max = {h * w:.2f} > {SATURATED_H_OMEGA:g}, where saturated fast "
-                    f"slews were up to 30 % off the converged trace: check with "
-                    f"sim.timestep_s <= {SATURATED_H_OMEGA / w:.2g} (docs/saturation.md)",)
-    elif model == "fe" and int(raw.info.get("fe_modes", 0)) > SATURATED_FE_MODES:
+    if model == "fe" and int(raw.info.get("fe_modes", 0)) > SATURATED_FE_MODES:
         return (f"the PZT voltage saturated; with sim.fe_modes = {raw.info['fe_modes']} the "
                 f"FE model's undamped high modes can decide a saturated run's verdict (fast "
                 f"slews diverged at 20-80 modes with a 1 ms step, not at {SATURATED_FE_MODES} "

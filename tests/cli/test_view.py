@@ -58,7 +58,10 @@ def test_view_loop_is_the_simulate_loop():
     for _ in range(len(raw.t_s) - 1):
         mj_sim.step_once(model, data, sig, ex, law, profile)
     nodes = mj_sim.planar_nodes(ex["info"].params.nodes_m, data.qpos[sig.hinge_qpos][None])[0]
-    assert abs(nodes[-1, 1] - raw.tip_deflection_m[-1]) <= 1e-12 * abs(raw.tip_deflection_m).max()
+    # to rounding: step_once takes theta_d at data.time (summed steps), the run at n h, and the
+    # L part's sensitivity, measured again where the link is (0.18 m of tip deflection here),
+    # carries that round-off on
+    assert abs(nodes[-1, 1] - raw.tip_deflection_m[-1]) <= 1e-11 * abs(raw.tip_deflection_m).max()
 
 
 def test_live_logging_writes_to_a_recording():

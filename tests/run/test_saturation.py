@@ -1,9 +1,10 @@
 """The saturated loop (issue 12, item 1): at the resolutions docs/saturation.md found
 converged, both models agree on the issue's 2 s composite slew (same verdict, tip traces
-within 5 % of the peak, RMS); at the defaults, where they disagree, each run says so. A run
-still saturated at the end is unstable only if the link's energy is not falling there: a
-saturated, decaying run (the dissipative law on fast slews at high gains) is stable with a
-warning, the composite 2 s slew's cycle at the default step is not."""
+within 5 % of the peak, RMS); the MuJoCo chain is converged there from the default step (its
+step clips at the step's end, with the L part's sensitivity measured where the link is); an FE
+run with too many modes says so. A run still saturated at the end is unstable only if the
+link's energy is not falling there: a saturated, decaying run (the dissipative law on fast
+slews at high gains) is stable with a warning."""
 
 from dataclasses import replace
 
@@ -12,8 +13,8 @@ import pytest
 
 from controllers import PztFeedback
 from flexsim import config
-from flexsim.run.simulate import (DECAY_RATIO, SATURATED_FE_MODES, SATURATED_H_OMEGA, decaying,
-                                  energy_balance, saturated_at_end, simulate)
+from flexsim.run.simulate import (DECAY_RATIO, SATURATED_FE_MODES, decaying, energy_balance,
+                                  saturated_at_end, simulate)
 
 FAST = ["maneuver.rise_time_s=2", "sim.duration_s=5"]
 
@@ -44,15 +45,14 @@ def test_both_models_agree_on_the_saturated_fast_slew(refined):
 def test_a_saturated_run_at_an_unconverged_resolution_warns():
     cfg = config.load(None, FAST)
     mj = simulate(cfg, "composite", "mujoco")
-    (line,) = _saturation_lines(mj)
-    h_omega = cfg.sim.timestep_s * mj.info["omega_max_rad_s"]
-    assert h_omega > SATURATED_H_OMEGA and f"h omega_max = {h_omega:.2f}" in line
-    assert "sim.timestep_s <=" in line and line in mj.to_json()["warnings"]
+    assert np.abs(mj.voltage_v).max() == pytest.approx(200.0)
+    # the chain is converged on saturated slews from the default step: no resolution warning
+    assert _saturation_lines(mj) == []
     # the FE default (sim.fe_modes = 6 plus the static residual) is within the converged range
     assert _saturation_lines(simulate(cfg, "composite", "fe")) == []
     fe = simulate(config.load(None, FAST + ["sim.fe_modes=40"]), "composite", "fe")
     (line,) = _saturation_lines(fe)
-    assert f"sim.fe_modes <= {SATURATED_FE_MODES}" in line
+    assert f"sim.fe_modes <= {SATURATED_FE_MODES}" in line and line in fe.to_json()["warnings"]
     # 20 modes is above the threshold now: the 1 s and 90 degree slews diverged there at 1 ms
     assert _saturation_lines(simulate(config.load(None, FAST + ["sim.fe_modes=20"]), "composite",
                                       "fe"))
@@ -80,19 +80,70 @@ def test_an_unstable_run_names_the_first_patch_to_saturate_and_the_growing_frequ
     assert abs(f - 37.0) < 0.02 * 37.0
 
 
-def test_the_fast_slew_message_says_where_it_went_unstable():
-    """The issue's composite 2 s slew at the default step: held at the limit in a cycle that
-    keeps the link's energy up (a relay at the step's Nyquist frequency, docs/saturation.md):
-    over both windows of the energy balance it gains about what it loses, and it ends higher
-    than it started, so it stays NOT stable."""
-    r = simulate(config.load(None, ["maneuver.rise_time_s=2", "sim.duration_s=15"]),
-                 "composite", "mujoco")
-    assert not r.stable and "saturated first, at t = " in r.message and " Hz " in r.message
-    assert "the link's energy is not falling there" in r.message
-    balance = energy_balance(r.t_s, _energy(r), 2.0)
-    assert not decaying(balance)
-    for fall, _, ratio in balance:
-        assert fall < 0 and ratio < 1.0  # it rose, gaining more than it lost
+def _trace_diff(r, ref) -> float:
+    """RMS difference of r's tip trace from ref's, over ref's peak |tip|."""
+    tip = np.interp(r.t_s, ref.t_s, ref.tip_deflection_m)
+    return float(np.sqrt(np.mean((r.tip_deflection_m - tip) ** 2))
+                 / np.abs(ref.tip_deflection_m).max())
+
+
+def test_the_issues_fast_slew_is_stable_and_converged_at_the_default_step():
+    """The issue's composite 2 s slew (``--set maneuver.rise_time_s=2 --set sim.duration_s=15``)
+    on MuJoCo at the default 1 ms step: it clips (200 V) and is stable, as at a quarter of the
+    step, whose trace it matches to 0.1 % of the peak. Clipped at the step's start, the 1 ms
+    run was held at the limit by a relay cycle at the step's rate, 26 % of the peak off."""
+    sets = ["maneuver.rise_time_s=2", "sim.duration_s=15"]
+    r = simulate(config.load(None, sets), "composite", "mujoco")
+    fine = simulate(config.load(None, sets + ["sim.timestep_s=2.5e-4"]), "composite", "mujoco")
+    assert np.abs(r.voltage_v).max() == pytest.approx(200.0)
+    assert r.stable and fine.stable, (r.message, fine.message)
+    assert _trace_diff(r, fine) < 1e-3
+
+
+def test_an_unclipped_fast_slew_converges_with_the_step():
+    """Without the amplifier limit, the composite 2 s slew on MuJoCo: 1 ms against 0.125 ms
+    within 0.06 % of the peak (2.8e-4 measured). With the L part's sensitivity G measured on
+    the straight link only, the trace moved away with every halving (1.5e-3 here: at large
+    deflections G's error enters with 1/h through the A part's stiff implicit damping)."""
+    sets = ["maneuver.rise_time_s=2", "sim.duration_s=5", "pzt.max_voltage_v=1e6"]
+    coarse = simulate(config.load(None, sets), "composite", "mujoco")
+    fine = simulate(config.load(None, sets + ["sim.timestep_s=1.25e-4"]), "composite", "mujoco")
+    assert _trace_diff(coarse, fine) < 6e-4
+
+
+def test_the_l_part_sensitivity_is_measured_where_the_link_is():
+    """LPart.refresh: beyond SENSITIVITY_REFRESH_RAD of hinge rotation since G was measured,
+    G (and S) are measured again at the link's configuration, in place (the compiled step
+    reads the same arrays); within it, not."""
+    from flexsim.run import mujoco_run as mr
+
+    cfg = config.load()
+    law = PztFeedback.from_config(cfg, "composite")
+    model, data, sig, ex = mr.prepare(cfg, law)
+    lp = mr.LPart(model, sig, ex, law)
+    rest, s_rest, gain_id = lp.gain.copy(), lp.s_full.copy(), id(lp.gain)
+    qpos = data.qpos.copy()
+    qpos[sig.hinge_qpos] = 0.5 * mr.SENSITIVITY_REFRESH_RAD
+    assert not lp.refresh(qpos) and np.array_equal(lp.gain, rest)
+    qpos[sig.hinge_qpos] = 0.1   # bent: 20 hinges at 0.1 rad
+    assert lp.refresh(qpos) and id(lp.gain) == gain_id
+    assert np.allclose(lp.gain, mr._ctrl_sensitivity(model, sig.pzt_actuator_ids, qpos),
+                       rtol=0.0, atol=1e-12 * np.abs(rest).max())
+    assert np.abs(lp.gain - rest).max() > 1e-3 * np.abs(rest).max()
+    assert np.array_equal(lp.h_gain, model.opt.timestep * lp.gain)
+    assert not np.allclose(lp.s_full, s_rest)
+
+
+def test_a_step_that_clips_at_its_end_acts_within_the_limit():
+    """The 1 s slew (composite) on MuJoCo at 0.5 ms: every logged voltage within +-200 V and the
+    run stable, as at 0.125 ms (the trace within 0.1 % of the peak); clipped at the step's start
+    it was held at the limit down to 0.25 ms."""
+    sets = ["maneuver.rise_time_s=1", "sim.duration_s=4"]
+    r = simulate(config.load(None, sets + ["sim.timestep_s=5e-4"]), "composite", "mujoco")
+    fine = simulate(config.load(None, sets + ["sim.timestep_s=1.25e-4"]), "composite", "mujoco")
+    assert np.abs(r.voltage_v).max() <= 200.0 + 1e-9
+    assert r.stable and fine.stable
+    assert _trace_diff(r, fine) < 1e-3
 
 
 def _energy(r):
