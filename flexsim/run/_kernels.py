@@ -524,11 +524,16 @@ def fe_steps(n0, n1, n_last, prescribed, dissip, hooked, every, x, st, X, V, AS,
     aa = 0.0   # prescribed: a . a
     for i in range(m):
         aa += rrow[i] * rrow[i]
+    end_clip = False   # a law with an L part under plain clipping clips at the step's end too
+    for i in range(p):
+        end_clip = end_clip or k_L[i] != 0.0
     for n in range(n0, n1):
         for j in range(4):
             st_save[j] = st[j]
         a_only = 0   # dissip: channels whose composite voltage failed at the step's end
         zero = 0     # dissip: held channels whose held voltage failed there (held at 0 V)
+        hold_p = 0   # plain clip: free channels whose voltage at the step's end was beyond
+        hold_n = 0   # +v_max (hold_p) or -v_max (hold_n): the step again, held there
         for i in range(sig.size):
             sig[i] = 0.0
         _sweep(sig, blT, 0, x[nq:], 1.0, 0, m, sig.size)
@@ -560,6 +565,9 @@ def fe_steps(n0, n1, n_last, prescribed, dissip, hooked, every, x, st, X, V, AS,
                     if (zero >> i) & 1:
                         volt[i] = 0.0
                         vs[i] = 0.0
+                    elif (hold_p >> i) & 1 or (hold_n >> i) & 1:
+                        volt[i] = v_max if (hold_p >> i) & 1 else -v_max
+                        vs[i] = volt[i]
                     elif lo <= d <= hi:
                         volt[i] = d
                         vs[i] = 0.0
@@ -690,8 +698,29 @@ def fe_steps(n0, n1, n_last, prescribed, dissip, hooked, every, x, st, X, V, AS,
                 else:
                     eta1[:] = np.linalg.solve(np.eye(m) - s1 * GE1[k, :, :m].T, y[:m].copy())
                 _sweep(y, GE1, k, eta1, s1, 0, m, rows)
-            if dissip != CLIP_DISSIPATIVE or hooked:
+            if hooked or dissip == CLIP_A_PRIORITY or (dissip == CLIP_NONE and not end_clip):
                 break
+            if dissip == CLIP_NONE:
+                # A law with an L part: a free channel whose voltage at the step's end is
+                # beyond the limit takes the step again held there (backward Euler in the
+                # clipped law, as the MuJoCo step: end_violation); decided at the start alone, a
+                # clipped channel alternated between the limit and the law from one step to the
+                # next (a relay at the step's rate). Leaving the limit is decided at the start.
+                # The A-type law alone keeps the start's clip, as on MuJoCo.
+                changed = False
+                for i in range(p):
+                    if (mask >> i) & 1:
+                        a_e, l_e = _patch_signals(b, l, y, nq, i)
+                        d_e = -k_L[i] * l_e - k_A[i] * a_e
+                        if d_e > v_max:
+                            hold_p |= 1 << i
+                            changed = True
+                        elif d_e < -v_max:
+                            hold_n |= 1 << i
+                            changed = True
+                if not changed:
+                    break
+                continue
             # The law at the step's end: a channel whose composite voltage there would put
             # energy in takes the step again on its A part alone (dissipative throughout:
             # -k_A a^2 <= 0); a held channel whose held voltage meets an A signal of its own

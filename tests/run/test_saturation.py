@@ -229,3 +229,15 @@ def test_a_longer_window_shows_a_decaying_saturated_run_settle():
     assert not any("still falling" in w for w in long.warnings)
     e = _energy(long)
     assert e[-1] < 0.5 * e[np.searchsorted(long.t_s, 11.0)]  # and it kept falling
+
+
+def test_both_models_give_the_90_degree_slew_the_same_verdict():
+    """The 2 s, 90 degree composite slew (the tip reaches 73 % of the length on the chain): both
+    models clip at the step's end and both are stable, at their defaults; clipped at the step's
+    start both were held at the limit by a relay at the step's rate (docs/saturation.md)."""
+    sets = ["maneuver.rise_time_s=2", "maneuver.angle_deg=90", "sim.duration_s=15"]
+    mj = simulate(config.load(None, sets), "composite", "mujoco")
+    fe = simulate(config.load(None, sets), "composite", "fe")
+    for r in (mj, fe):
+        assert np.abs(r.voltage_v).max() == pytest.approx(200.0)
+        assert r.stable, r.message

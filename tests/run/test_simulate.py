@@ -131,8 +131,10 @@ def test_logged_voltage_is_the_saturated_law(model):
 
 def test_diverging_run_stops_and_keeps_its_log():
     """L-type on the three-patch layout destabilises modes 3+ (it has no Lyapunov guarantee):
-    the FE run stops with a clear message and keeps what it logged; JSON stays valid."""
-    cfg = config.load(None, ["sim.duration_s=20.0"])
+    without the amplifier limit (which holds it in a growing cycle at the limit: NOT stable,
+    but bounded for the window) the FE run diverges, stops with a clear message and keeps what
+    it logged; JSON stays valid."""
+    cfg = config.load(None, ["sim.duration_s=20.0", "pzt.max_voltage_v=1e6"])
     res = simulate(cfg, "L", "fe")
     assert not res.stable
     assert "diverged" in res.message
