@@ -195,13 +195,12 @@ class Mechanism:
     limit (``clipped``), the describing-function gain ``gain`` (least squares of the applied
     voltage on the demand over the post-slew window: 1 unclipped, -> 0 for a relay), the
     frequency ``freq_hz`` of its A signal over the tail and its peak ``a_peak`` there (rad/s);
-    ``nyquist_hz`` = 1 / (2 h); ``acting_peak_v`` per patch the largest |voltage that acted
-    over a step| after the slew (MuJoCo: its A part is implicit, at the step's end, so a
-    clipped step acts with ``V_n - k_A (a_n+1 - a_n)`` where the A part alone is below the
-    limit; FE: the held voltage itself); ``work_in_j`` / ``work_out_j`` the positive and
-    negative parts of the PZT work of the post-slew steps at which some patch is clipped,
-    per step ``c V_act (psi_n+1 - psi_n)`` (MuJoCo: ``h a_n+1``, exact; FE: ``h (a_n +
-    a_n+1) / 2``)."""
+    ``nyquist_hz`` = 1 / (2 h); ``acting_peak_v`` per patch the largest logged |V| after the
+    slew (both models log the law at the step's start, clipped; both steps clip the voltage
+    that acts at the step's end, so no acting voltage exceeds the limit); ``work_in_j`` /
+    ``work_out_j`` the positive and negative parts of the PZT work of the post-slew steps at
+    which some patch is clipped, per step ``c V_n (psi_n+1 - psi_n)`` with the logged voltage
+    (MuJoCo: ``psi_n+1 - psi_n = h a_n+1``, exact; FE: ``h (a_n + a_n+1) / 2``)."""
 
     case: str
     model: str
@@ -241,12 +240,8 @@ def _mechanism(quick: bool) -> list[Mechanism]:
                                           "a_rad_s": r.a_signal_rad_s})())
             V, a, h = r.voltage_v, r.a_signal_rad_s, cfg.sim.timestep_s
             gain = (V[after] * d[after]).sum(0) / np.maximum((d[after] ** 2).sum(0), 1e-300)
-            if model == "mujoco":
-                implicit = np.abs(law.k_A * a[:-1]) < law.v_max
-                acting = V[:-1] - np.where(implicit, law.k_A * (a[1:] - a[:-1]), 0.0)
-                dpsi = h * a[1:]
-            else:
-                acting, dpsi = V[:-1], 0.5 * h * (a[1:] + a[:-1])
+            acting = V[:-1]
+            dpsi = h * a[1:] if model == "mujoco" else 0.5 * h * (a[1:] + a[:-1])
             c = fe.assemble(cfg).c_nm_per_v
             work = c * acting * dpsi
             clipped_step = (after[:-1] & np.any(np.abs(V[:-1]) >= law.v_max * (1 - 1e-9),
@@ -282,14 +277,15 @@ def _modal_damping():
 
 def _mechanism_table(study) -> str:
     out = ["| case | model | verdict | patch | clipped share | DF gain | A-signal peak Hz (tail) "
-           "| Nyquist Hz | peak abs a rad/s (tail) | peak abs acting V |",
+           "| Nyquist Hz | peak abs a rad/s (tail) | peak abs V |",
            "|---|---|---|---|---|---|---|---|---|---|"]
     for m in study.mechanism:
         for i in range(len(m.clipped)):
             out.append(f"| {m.case} | {m.model} | {m.verdict} | {i + 1} | {m.clipped[i]:.3f} | "
                        f"{m.gain[i]:.3f} | {m.freq_hz[i]:.3g} | {m.nyquist_hz:g} | "
                        f"{m.a_peak[i]:.3g} | {m.acting_peak_v[i]:.3g} |")
-    out += ["", "PZT work of the post-slew steps at which a patch is clipped (J): "
+    out += ["", "PZT work of the post-slew steps at which a patch is clipped (J, from the "
+            "logged voltage): "
             + "; ".join(f"{m.case} {m.model}: in {m.work_in_j:.3g}, out {m.work_out_j:.3g}"
                         for m in study.mechanism) + "."]
     if study.modal:
