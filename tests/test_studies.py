@@ -151,11 +151,12 @@ def test_saturation_study_shows_the_dissipative_bound_and_the_refinement(tmp_pat
     assert not any(p.unresolved for p in r.strategy
                    if p.model == "mujoco" and p.law == "dissipative")
     assert all(p.verdict in ("stable", "decaying") for p in r.strategy if p.law == "dissipative")
-    # the mechanism: on the 1 s slew MuJoCo's clipped patch 1 cycles at its step's Nyquist
-    # frequency, the FE model's moves slowly (mode 1)
-    mj, fe_run = (next(m for m in r.mechanism if m.model == k) for k in ("mujoco", "fe"))
-    assert mj.clipped[0] > 0 and mj.freq_hz[0] > 0.5 * mj.nyquist_hz
-    assert fe_run.freq_hz[0] < 10.0
+    # the mechanism: on the 1 s slew both models' clipped patch 1 moves slowly (mode 1), and
+    # takes energy out over the clipped steps (clipped at the step's start, MuJoCo's cycled at
+    # its step's Nyquist frequency, putting energy in)
+    for m in (next(m for m in r.mechanism if m.model == k) for k in ("mujoco", "fe")):
+        assert m.clipped[0] > 0 and m.freq_hz[0] < 10.0
+        assert -m.work_out_j > 10.0 * m.work_in_j
 
 
 @pytest.mark.slow

@@ -5,7 +5,7 @@ refined in step and modes (item 1); and the clipping-strategy study (item 3): co
 dissipative and A-priority clipping over rise times x gain scales on both models, at the
 resolutions the refinement found converged for saturated runs, with its stability-map figure.
 
-    .venv/bin/python scripts/studies/saturation.py               # docs/saturation.md (~16 min)
+    .venv/bin/python scripts/studies/saturation.py               # docs/saturation.md (~4 min)
     .venv/bin/python scripts/studies/saturation.py --quick --out DIR
 
 ``run(quick)`` returns a :class:`SaturationStudy`; ``write`` fills the generated blocks of
