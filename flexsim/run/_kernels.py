@@ -327,6 +327,30 @@ def kinetic(qpos, qvel, pos, com, mass, izz, armature, out):
         out[t] = 0.5 * e
 
 
+@_compile
+def voltage_metrics(t, volt, v_sat, peak, effort, count):
+    """Per patch of ``volt`` (T, p): ``peak[i]`` = max |V| (NaN if a sample is, as ``np.max``),
+    ``effort[i]`` = int V^2 dt (trapezoidal on ``t`` (T,)), ``count[i]`` = the samples with
+    |V| >= ``v_sat`` (:func:`flexsim.run.metrics.compute`). One pass over the samples: the NumPy
+    form made (p, T) temporaries of |V|, V^2 and the trapezoid's halves, 1-2 ms of the FE run's
+    17 ms at the default 40 000 steps (their pages faulted in afresh by every run)."""
+    n, p = volt.shape
+    for i in range(p):
+        peak[i] = -1.0
+        effort[i] = 0.0
+        count[i] = 0
+    for k in range(n):
+        for i in range(p):
+            a = abs(volt[k, i])
+            if (a > peak[i] or a != a) and peak[i] == peak[i]:   # a NaN stays
+                peak[i] = a
+            if a >= v_sat:
+                count[i] += 1
+            if k > 0:
+                b = volt[k - 1, i]
+                effort[i] += 0.5 * (a * a + b * b) * (t[k] - t[k - 1])
+
+
 # --- The FE model's step (flexsim.run.fe_run) --------------------------------------------------
 # Return codes of fe_steps.
 FE_CHUNK_END, FE_DONE, FE_NEW_PATTERN, FE_DIVERGED = 0, 1, 2, 3

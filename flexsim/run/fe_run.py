@@ -132,7 +132,9 @@ def run(cfg, law, profile: Profile, *, duration_s: float | None = None,
     pats = _Patterns(md, cfg, law, prescribed, Mq, Kq, h, rrow, key)
 
     t_all = np.arange(n_steps + 1) * h
-    th_d, th_d1, th_d2 = profile.angle(t_all), profile.rate(t_all), profile.accel(t_all)
+    th_d, th_d1 = profile.angle(t_all), profile.rate(t_all)
+    # theta_d'' drives the prescribed hub only (the "pd" step never reads it)
+    th_d2 = profile.accel(t_all) if prescribed else np.zeros(n_steps + 1)
     frame_every = max(1, int(round(1.0 / (FRAME_RATE_HZ * h))))
     every = 1 if keep_state else frame_every   # the modal state is logged at the frames only
     n_frames, n_nodes = n_steps // frame_every + 1, model.mesh.nodes_m.size

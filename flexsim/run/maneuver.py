@@ -47,32 +47,45 @@ class Profile:
     def _s(self, t):
         return np.clip(np.asarray(t, float) / self.end_s, 0.0, 1.0)
 
+    def _on_slew(self, t, f):
+        """``f(s)`` at ``s = clip(t / T, 0, 1)``, evaluated on the samples inside the slew
+        (0 < s < 1) only; the others get ``f`` at s = 0 or 1, evaluated once. A run's window
+        is mostly after the slew (the default: 12 s of 40 s), where the polynomial was being
+        evaluated at s = 1 over and over."""
+        s = self._s(t)
+        if s.ndim == 0:
+            return f(s)
+        out = np.where(s >= 1.0, f(np.ones(1))[0], f(np.zeros(1))[0])
+        inside = (s > 0.0) & (s < 1.0)
+        out[inside] = f(s[inside])
+        return out
+
     def angle(self, t):
         """theta_d(t), rad."""
         if self.kind == "table":
             return self._eval(t, 0)
-        s, a = self._s(t), self.angle_rad
+        a = self.angle_rad
         if self.kind == "quintic":
-            return a * s**3 * (10 - 15 * s + 6 * s**2)
+            return self._on_slew(t, lambda s: a * s**3 * (10 - 15 * s + 6 * s**2))
         if self.kind == "cycloidal":
-            return a * (s - np.sin(2 * np.pi * s) / (2 * np.pi))
+            return self._on_slew(t, lambda s: a * (s - np.sin(2 * np.pi * s) / (2 * np.pi)))
         if self.kind == "ramp":
-            return a * s
-        return a * _trap(s, 0)
+            return a * self._s(t)
+        return a * _trap(self._s(t), 0)
 
     def rate(self, t):
         """theta_d'(t), rad/s."""
         if self.kind == "table":
             return self._eval(t, 1)
-        s, a, T = self._s(t), self.angle_rad, self.end_s
+        a, T = self.angle_rad, self.end_s
         if self.kind == "quintic":
-            return a / T * 30 * s**2 * (1 - s) ** 2
+            return self._on_slew(t, lambda s: a / T * 30 * s**2 * (1 - s) ** 2)
         if self.kind == "cycloidal":
-            return a / T * (1 - np.cos(2 * np.pi * s))
+            return self._on_slew(t, lambda s: a / T * (1 - np.cos(2 * np.pi * s)))
         if self.kind == "ramp":
             t = np.asarray(t, float)
             return np.where((t > 0) & (t < T), a / T, 0.0)
-        return a / T * _trap(s, 1)
+        return a / T * _trap(self._s(t), 1)
 
     def accel(self, t):
         """theta_d''(t), rad/s^2 (zero before 0 and after the end)."""
@@ -82,9 +95,9 @@ class Profile:
         s, a, T = self._s(t), self.angle_rad, self.end_s
         inside = (t > 0) & (t < T)
         if self.kind == "quintic":
-            v = a / T**2 * 60 * s * (1 - s) * (1 - 2 * s)
+            v = self._on_slew(t, lambda s: a / T**2 * 60 * s * (1 - s) * (1 - 2 * s))
         elif self.kind == "cycloidal":
-            v = a / T**2 * 2 * np.pi * np.sin(2 * np.pi * s)
+            v = self._on_slew(t, lambda s: a / T**2 * 2 * np.pi * np.sin(2 * np.pi * s))
         elif self.kind == "ramp":
             v = np.zeros_like(s)  # the two impulses at the ends are not representable
         else:

@@ -19,6 +19,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from . import _kernels
+
 
 @dataclass(frozen=True)
 class Metrics:
@@ -60,13 +62,11 @@ def compute(t, tip, voltage, slew_end_s: float, band_m: float, v_max: float) -> 
     voltage = np.asarray(voltage, float).reshape(len(t), -1)
     after = t >= slew_end_s
     ta, ya = t[after], tip[after]
-    # per patch, its samples contiguous (reductions along the rows of a (T, p) array are slow)
-    v_abs = np.abs(np.ascontiguousarray(voltage.T))
-    if len(t) > 1:   # int V^2 dt, trapezoidal
-        v2 = v_abs * v_abs
-        effort = (0.5 * ((v2[:, 1:] + v2[:, :-1]) @ np.diff(t))).tolist()
-    else:
-        effort = [0.0] * voltage.shape[1]
+    # per patch max |V|, int V^2 dt (trapezoidal) and the samples at the limit, in one pass
+    p = voltage.shape[1]
+    v_peak, effort, n_sat = np.empty(p), np.empty(p), np.empty(p, np.int64)
+    _kernels.voltage_metrics(t, np.ascontiguousarray(voltage), v_max * (1 - 1e-9), v_peak,
+                             effort, n_sat)
     return Metrics(
         tip_peak_m=float(np.max(np.abs(tip))) if len(tip) else 0.0,
         tip_peak_after_slew_m=float(np.max(np.abs(ya))) if ya.size else float("nan"),
@@ -75,8 +75,7 @@ def compute(t, tip, voltage, slew_end_s: float, band_m: float, v_max: float) -> 
         settling_time_s=settling_time(t, tip, band_m) if len(t) and t[-1] >= slew_end_s else None,
         settle_band_m=band_m,
         slew_end_s=slew_end_s,
-        max_voltage_v=v_abs.max(axis=1).tolist() if len(t) else [],
-        pzt_effort_v2s=effort,
-        saturated_fraction=(np.count_nonzero(v_abs >= v_max * (1 - 1e-9), axis=1) / len(t)).tolist()
-        if len(t) else [],
+        max_voltage_v=v_peak.tolist() if len(t) else [],
+        pzt_effort_v2s=effort.tolist(),
+        saturated_fraction=(n_sat / len(t)).tolist() if len(t) else [],
     )

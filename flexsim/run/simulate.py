@@ -217,7 +217,7 @@ def _result(cfg, law, model, profile, raw: Trajectory) -> Result:
     a_sig = np.asarray(raw.a_signal_rad_s).reshape(volt.shape)
     if not stable and not raw.interrupted and volt.size:
         message += _instability_detail(raw.t_s, volt, a_sig, law.v_max)
-    warnings = (held + _saturation_warnings(cfg, law, model, raw, volt)
+    warnings = (held + _saturation_warnings(cfg, law, model, raw, metrics)
                 + _deflection_warnings(cfg, raw))
     if stable and not raw.interrupted:  # a failed run says one line: why it failed
         warnings += _window_warnings(cfg, profile)
@@ -310,11 +310,12 @@ def _window_warnings(cfg, profile) -> tuple[str, ...]:
             f"settling_time_s are null; use sim.duration_s > {profile.end_s:g} for them",)
 
 
-def _saturation_warnings(cfg, law, model, raw: Trajectory, volt) -> tuple[str, ...]:
-    """One line if the run saturated at a resolution that docs/saturation.md found not
-    converged for saturated runs: MuJoCo with h omega_max > :data:`SATURATED_H_OMEGA`, FE with
-    more than :data:`SATURATED_FE_MODES` modes."""
-    if not volt.size or not np.any(np.abs(volt) >= law.v_max * (1 - 1e-9)):
+def _saturation_warnings(cfg, law, model, raw: Trajectory, metrics) -> tuple[str, ...]:
+    """One line if the run saturated (a sample at the limit: ``metrics.saturated_fraction``)
+    at a resolution that docs/saturation.md found not converged for saturated runs: MuJoCo
+    with h omega_max > :data:`SATURATED_H_OMEGA`, FE with more than :data:`SATURATED_FE_MODES`
+    modes."""
+    if not any(f > 0.0 for f in metrics.saturated_fraction):
         return ()
     h = cfg.sim.timestep_s
     ran_to_end = raw.t_s[-1] >= cfg.sim.duration_s - 0.5 * h

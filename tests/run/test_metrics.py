@@ -31,3 +31,25 @@ def test_compute_effort_and_saturation():
     assert m.saturated_fraction == [1.0, 0.0]
     assert m.max_voltage_v == [2.0, 0.0]
     assert m.tip_peak_m == 0.0 and m.tip_rms_after_slew_m == 0.0
+
+
+def test_voltage_metrics_equal_their_numpy_form():
+    """The one-pass voltage metrics (flexsim.run._kernels.voltage_metrics) against the NumPy
+    reductions they replace, on random voltages with samples at the limit, an uneven time grid
+    and a NaN in one channel (max |V| NaN there, as np.max; NaN samples not counted)."""
+    rng = np.random.default_rng(3)
+    t = np.cumsum(rng.uniform(0.5e-3, 1.5e-3, 5000))
+    v = np.clip(rng.normal(0.0, 150.0, (t.size, 3)), -200.0, 200.0)
+    v[1234, 2] = np.nan
+    m = metrics.compute(t, np.zeros_like(t), v, slew_end_s=1.0, band_m=1e-3, v_max=200.0)
+    a = np.abs(v)
+    assert m.max_voltage_v[:2] == a[:, :2].max(axis=0).tolist() and np.isnan(m.max_voltage_v[2])
+    assert m.saturated_fraction == (np.count_nonzero(a >= 200.0 * (1 - 1e-9), axis=0)
+                                    / t.size).tolist()
+    assert 0.0 < m.saturated_fraction[0] < 1.0
+    effort = 0.5 * ((a[1:] ** 2 + a[:-1] ** 2) * np.diff(t)[:, None]).sum(axis=0)
+    np.testing.assert_allclose(m.pzt_effort_v2s[:2], effort[:2], rtol=1e-12)
+    assert np.isnan(m.pzt_effort_v2s[2])
+    # one sample: no interval
+    one = metrics.compute(t[:1], t[:1], v[:1], slew_end_s=1.0, band_m=1e-3, v_max=200.0)
+    assert one.max_voltage_v == a[0].tolist() and one.pzt_effort_v2s == [0.0] * 3
