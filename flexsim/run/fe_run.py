@@ -65,7 +65,26 @@ column sweep of the pattern's matrix over ``[h0, h1, x, theta'^2 eta, held volta
 implicit rotating-frame correction; the loop also forms the Trajectory's per-step series from
 the quantities it already has (tip, signals, hub row, energies' parts), so the modal state is
 kept at the shape frames only (every step with ``keep_state``) and nothing is rebuilt after it.
-The logs are views of one allocation (:func:`_one_buffer`).
+The logs are views of one allocation (:func:`_one_buffer`). Outside the loop a run evaluates
+the hub profile (on the slew only: after it theta_d is constant; theta_d'' in the prescribed mode
+only), draws the shape frames and computes the metrics (the voltage ones in one compiled pass,
+:func:`flexsim.run._kernels.voltage_metrics`).
+
+Cost of a step, and what did not pay. At the default 6 modes + 4 residual shapes (m = 10,
+nq = 11, nx = 22, p = 3) a step is about 1.4e3 multiply-adds: the pattern's sweep (32 columns x
+24 rows with the hub forcing's two), the end-of-step rotating-frame sweep (10 x 24), the Neumann
+terms (10 x 12 each: none, one or two at the default slew's rates), Ms eta (10 x 12) and the
+signals (10 x 8); ``scripts/bench.py`` puts about four fifths of the run in the loop. Phi in
+a block-diagonal (real modal) basis would not save work (counted, not built): the
+rotating-frame term ``theta'^2 Ms eta`` and the logged series (tip, signals, the hub row, the
+energies) need ``eta`` and ``eta'`` at every step, so the state would be transformed back every
+step (nx^2 multiply-adds, what Phi costs), and the step matrix ``Phi + s0 Gamma_a Ms`` is dense
+in any basis. Timed against this loop on the default slew and found no faster (so not kept):
+precomputed powers ``GE1 N^k`` in one sweep instead of the Neumann terms (more multiply-adds),
+8-column passes, rows held in registers, split partial sums, row-major dot products (with or
+without reassociation), FMA contraction. The dimensions as
+compile-time constants were faster, but each model size would then need its own compilation of
+the whole loop (seconds each), where one compilation now serves every size.
 
 :func:`run` returns the :class:`flexsim.run.Trajectory` that :func:`flexsim.run.simulate` turns
 into a Result.
