@@ -202,8 +202,10 @@ def main() -> int:
         share = 100 * sweep["fe"] / sweep["mujoco"]
         print(f"gain sweep, {args.sweep} composite slews per model: FE {sweep['fe']:.2f} s, "
               f"MuJoCo {sweep['mujoco']:.2f} s, FE = {share:.1f} % of MuJoCo (target < 5 %)")
+    load_end = os.getloadavg()[0]   # other jobs that start during the run slow both sides
+    print(f"load average at the end {load_end:.1f}")
     if args.write:
-        FE_DOC.write_text(_fe_block(cfg, args, rtf, sweep, load))
+        FE_DOC.write_text(_fe_block(cfg, args, rtf, sweep, f"{load:.1f} (at the end {load_end:.1f})"))
         print(f"wrote {FE_DOC.relative_to(ROOT)}")
     if not args.no_design:
         figures = bench_design(cfg, args)
@@ -228,7 +230,7 @@ def _fe_block(cfg, args, rtf, sweep, load) -> str:
     lines = [f"Default composite slew ({cfg.maneuver.angle_deg:g} deg over "
              f"{cfg.maneuver.rise_time_s:g} s, window {cfg.sim.duration_s:g} s, "
              f"h = {cfg.sim.timestep_s:g} s), one core, best of {args.repeat}, load average "
-             f"{load:.1f} on the 2-core machine; made by `scripts/bench.py --write`.", "",
+             f"{load} on the 2-core machine; made by `scripts/bench.py --write`.", "",
              "| model | real-time x |", "|---|---:|",
              f"| MuJoCo chain ({cfg.sim.bodies} bodies) | {rtf['mujoco']:.0f} |",
              f"| FE ({cfg.sim.fe_modes} modes + static residual) | {rtf['fe']:.0f} |", "",
