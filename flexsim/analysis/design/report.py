@@ -18,6 +18,8 @@ from __future__ import annotations
 
 from concurrent.futures.process import BrokenProcessPool
 
+from threadpoolctl import threadpool_limits
+
 from ...config import Config
 from . import joint, maps
 
@@ -98,8 +100,12 @@ def joint_entry(cfg: Config, dm: maps.DesignMap, gain_max: float, max_evals: int
                          "offers no feasible single-patch optimum to start from")
     design, n = joint.optimise(cfg, starts, gain_max, n_modes, ret, tol, max_evals, progress,
                                first=state)
-    thesis = (joint.evaluate(cfg, *mine, n_modes, ret, tol, full_check=True)
-              if len(mine[0]) == 3 else None)
+    thesis = None
+    if len(mine[0]) == 3:
+        # One BLAS thread, as in the search: with OpenBLAS's threads these small solves took
+        # 1.4-2.0 s instead of 0.08-0.15 s on the 2-core machine with another job running.
+        with threadpool_limits(1):
+            thesis = joint.evaluate(cfg, *mine, n_modes, ret, tol, full_check=True)
     entry = {"design": design.as_dict(), "thesis": thesis.as_dict() if thesis else None,
              "evaluations": n, "search_starts": [
                  {"starts_m": list(map(float, s)), "k_L": list(map(float, kl)),
