@@ -38,7 +38,9 @@ def natural_frequencies(M: np.ndarray, K: np.ndarray, n_modes: int | None = None
         w2, phi = scipy.linalg.eigh(K, M, subset_by_index=[0, n - 1])
         return np.sqrt(np.clip(w2, 0.0, None)), phi
     mu, phi = mu[::-1], phi[:, ::-1]
-    phi = phi / np.sqrt(np.einsum("ik,ij,jk->k", phi, M, phi))
+    # diag(phi^T M phi) as column sums of phi * (M phi): a matrix product, where the 3-operand
+    # einsum looped over (i, j, k) unoptimised (2.6 ms for 65 modes of 162 DOFs against 0.12)
+    phi = phi / np.sqrt(np.sum(phi * (M @ phi), axis=0))
     return 1.0 / np.sqrt(mu), phi
 
 

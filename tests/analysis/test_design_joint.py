@@ -39,6 +39,34 @@ def test_slew_voltage_matches_an_independent_integration():
     assert np.all(peak > 0) and np.all(peak < CFG.pzt.max_voltage_v)
 
 
+def test_slew_voltage_steps_every_eigenmode_as_the_plain_recurrence_does():
+    # The kernel steps one root of each conjugate pair, counted twice, in real arithmetic; the
+    # plain recurrence y_j[n+1] = e_j y_j[n] + g_j u[n] over every root, complex, (roots, T), is
+    # the same sum in another order: equal to round-off (1e-9 relative on the peak leaves 10^5
+    # of margin over the ~1e-14 of 6000 steps). Small gains give real roots in the band too.
+    for gains in (TABLE_4_2, ([0.21, 0.47, 0.73], [300.0] * 3, [300.0] * 3)):
+        c = CFG.with_patches([Patch(start_m=s, k_L=kl, k_A=ka) for s, kl, ka in zip(*gains)])
+        mp = maps.modal_patches(fe.assemble(c), 12)
+        k_L, k_A = np.array(gains[1]), np.array(gains[2])
+        A = maps.state_matrices(mp, k_L[None], k_A[None])[0]
+        f = np.zeros(A.shape[0])
+        f[mp.m:2 * mp.m] = -mp.hub
+        lam, W = np.linalg.eig(A)
+        beta = np.linalg.solve(W, f.astype(complex))
+        h = joint.VOLTAGE_STEP_S
+        u = maneuver.build(c).accel(np.arange(0.0, CFG.sim.duration_s + h, h))
+        quasi = np.abs(lam) >= mp.omega_cut
+        y = np.zeros((lam.size, u.size), complex)
+        for n in range(u.size):
+            y[quasi, n] = -beta[quasi] / lam[quasi] * u[n]
+            if n + 1 < u.size:
+                e = np.exp(lam[~quasi] * h)
+                y[~quasi, n + 1] = e * y[~quasi, n] + beta[~quasi] * (e - 1.0) / lam[~quasi] * u[n]
+        ref = np.abs((W[2 * mp.m:] @ y).real).max(axis=1)
+        np.testing.assert_allclose(joint.slew_peak_voltage(c, mp, k_L, k_A), ref, rtol=1e-9)
+        assert gains is TABLE_4_2 or np.any(lam[~quasi].imag == 0.0)   # a real root stepped
+
+
 def test_layout_violation_in_metres():
     assert joint._layout_violation(CFG, np.array([0.1, 0.3, 0.5])) == 0.0
     # 0.10 and 0.13: overlap by 0.05 - 0.03 = 0.02 m; 0.97 leaves the beam by 0.02 m.

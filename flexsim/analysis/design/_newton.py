@@ -505,25 +505,27 @@ def map_position(omega, B, L, c, rl, rb, mu, cut, accept, kl, ka, K, a, b, over,
 
 # --- The joint design's slew voltage (flexsim.analysis.design.joint.slew_peak_voltage) ---------
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def slew_peaks(e, g, quasi, u, W, out):
-    """``out[i] = max_n |Re(W[i] . y[n])|`` for the responses of the closed-loop eigenmodes to the
-    sampled load ``u`` (T,): ``y_j[n+1] = e_j y_j[n] + g_j u[n]`` from ``y_j[0] = 0`` (the exact
-    step with the load held), or ``y_j[n] = g_j u[n]`` where ``quasi[j]`` (a quasi-static root).
-    One pass over the samples, no (modes, T) array."""
-    nm = e.size
-    p = W.shape[0]
-    y = np.zeros(nm, dtype=np.complex128)
+def slew_peaks(er, ei, gr, gi, static, u, Wr, Wi, out):
+    """``out[i] = max_n |static[i] u[n] + Re(W[i] . y[n])|`` for the responses of the
+    closed-loop eigenmodes to the sampled load ``u`` (T,): ``y_j[n+1] = e_j y_j[n] + g_j u[n]``
+    from ``y_j[0] = 0`` (the exact step with the load held; ``e = er + i ei``, ``g = gr + i gi``,
+    ``W = Wr + i Wi`` (p, modes)), and ``static`` (p,) the quasi-static roots' part per unit
+    load. One pass over the samples in real arithmetic, no (modes, T) array."""
+    nm = er.size
+    p = Wr.shape[0]
+    yr = np.zeros(nm)
+    yi = np.zeros(nm)
     for i in range(p):
         out[i] = 0.0
     for n in range(u.size):
         un = u[n]
         for i in range(p):
-            s = 0.0
+            s = static[i] * un
             for j in range(nm):
-                yj = g[j] * un if quasi[j] else y[j]
-                s += W[i, j].real * yj.real - W[i, j].imag * yj.imag
+                s += Wr[i, j] * yr[j] - Wi[i, j] * yi[j]
             if abs(s) > out[i]:
                 out[i] = abs(s)
         for j in range(nm):
-            if not quasi[j]:
-                y[j] = e[j] * y[j] + g[j] * un
+            r = er[j] * yr[j] - ei[j] * yi[j] + gr[j] * un
+            yi[j] = ei[j] * yr[j] + er[j] * yi[j] + gi[j] * un
+            yr[j] = r

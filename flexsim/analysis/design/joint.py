@@ -155,20 +155,24 @@ def slew_peak_voltage(cfg: Config, mp: maps.ModalPatches, k_L, k_A,
     # y = -beta u / lambda; inside it, the exact step of each eigenmode with u held.
     quasi = np.abs(lam) >= mp.omega_cut
     e = np.exp(np.where(quasi, 0.0, lam) * step_s)   # (unused, and may overflow, where quasi)
-    g = np.empty_like(beta)
-    for j, lj in enumerate(lam):
-        if quasi[j]:
-            g[j] = -beta[j] / lj
-        elif abs(lj * step_s) < 1e-8:
-            g[j] = beta[j] * step_s
-        else:
-            g[j] = beta[j] * (e[j] - 1.0) / lj
+    tiny = np.abs(lam * step_s) < 1e-8
+    safe = np.where(quasi | tiny, 1.0, lam)
+    g = np.where(quasi, -beta / np.where(quasi, lam, 1.0),
+                 np.where(tiny, beta * step_s, beta * (e - 1.0) / safe))
     if mp.has_residual:
         out = W[2 * m:, :]
     else:   # no residual: the signal is H^T q'
         out = (mp.L * k_L + mp.B * k_A).T @ W[m:2 * m, :]
+    # A real A has its complex roots in exact conjugate pairs (LAPACK), with conjugate
+    # eigenvectors, and the pair's two responses are conjugate: step one root of each in-band
+    # pair (b > 0) and count it twice, and the real roots once.
+    dyn = ~quasi & (lam.imag >= 0.0)
+    w = out[:, dyn] * np.where(lam.imag[dyn] > 0.0, 2.0, 1.0)
+    static = (out[:, quasi] @ g[quasi]).real
     peak = np.empty(out.shape[0])
-    _newton.slew_peaks(e, g, quasi, u, np.ascontiguousarray(out), peak)
+    c = np.ascontiguousarray
+    _newton.slew_peaks(c(e[dyn].real), c(e[dyn].imag), c(g[dyn].real), c(g[dyn].imag), static,
+                       u, c(w.real), c(w.imag), peak)
     return peak
 
 
