@@ -221,9 +221,8 @@ def _judged(cfg: Config, starts_m, k_L, k_A, n_modes: int, retained: int, chatte
     c = cfg.with_patches([Patch(start_m=float(s), k_L=float(kl), k_A=float(ka))
                           for s, kl, ka in zip(starts_m, k_L, k_A)])
     mp = _reduced(c, starts_m, retained, cache)[1]
-    t = maps.tracked_modes(mp, k_L[None], k_A[None], n_modes)
-    lam = np.linalg.eigvals(maps.state_matrices(mp, k_L[None], k_A[None])[0])
-    band = float(lam.real[np.abs(lam) < mp.omega_cut].max())
+    t, lam = maps.tracked_eigenvalues(mp, k_L[None], k_A[None], n_modes)
+    band = float(lam[0].real[np.abs(lam[0]) < mp.omega_cut].max())
     d = JointDesign(starts_m, k_L, k_A, t.a[0], t.b[0], mp.omega[:t.a.shape[1]],
                     np.full(starts_m.size, np.nan), cfg.pzt.max_voltage_v, chatter_tol, band)
     return d, c, mp

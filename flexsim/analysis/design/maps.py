@@ -229,6 +229,21 @@ def tracked_modes(mp: ModalPatches, k_L, k_A, n_modes: int) -> Tracked:
 
     Gain sets that are all zero get the undamped answer ``a = 0, b = omega`` exactly.
     """
+    return _tracked(mp, k_L, k_A, n_modes)[0]
+
+
+def tracked_eigenvalues(mp: ModalPatches, k_L, k_A, n_modes: int) -> tuple[Tracked, np.ndarray]:
+    """:func:`tracked_modes` and every eigenvalue it solved, (N, 2m + p): for gain sets with
+    some gain nonzero on every patch (``E`` nonsingular), so that a caller who needs the whole
+    spectrum as well (the joint design's band check) does not solve it again."""
+    t, lam = _tracked(mp, k_L, k_A, n_modes)
+    if lam.shape[0] != t.a.shape[0]:
+        raise ValueError("tracked_eigenvalues: a gain set is all zero (E is singular)")
+    return t, lam
+
+
+def _tracked(mp: ModalPatches, k_L, k_A, n_modes: int) -> tuple[Tracked, np.ndarray]:
+    """:func:`tracked_modes` and the eigenvalues of the gain sets not all zero."""
     k_L, k_A = np.atleast_2d(np.asarray(k_L, float)), np.atleast_2d(np.asarray(k_A, float))
     N, k = k_L.shape[0], min(n_modes, mp.m)
     zero = ~((k_L != 0) | (k_A != 0)).any(axis=1)
@@ -237,6 +252,7 @@ def tracked_modes(mp: ModalPatches, k_L, k_A, n_modes: int) -> Tracked:
     over = np.zeros((N, k), dtype=bool)
     ovl = np.ones((N, k))
     live = np.nonzero(~zero)[0]
+    lam = np.empty((0, 2 * mp.m + (mp.p if mp.has_residual else 0)), complex)
     if live.size:
         A = state_matrices(mp, k_L[live], k_A[live])
         if mp.p == 1 and mp.has_residual:
@@ -246,7 +262,7 @@ def tracked_modes(mp: ModalPatches, k_L, k_A, n_modes: int) -> Tracked:
             lam, overlap = _overlaps_general(mp, A, k)
         t = track(mp, lam, overlap)
         a[live], b[live], over[live], ovl[live] = t.a, t.b, t.overdamped, t.overlap
-    return Tracked(a=a, b=b, overdamped=over, overlap=ovl)
+    return Tracked(a=a, b=b, overdamped=over, overlap=ovl), lam
 
 
 # --- maps over positions and gain grids
