@@ -9,7 +9,7 @@ from flexsim.fe import eigen
 from flexsim import fe
 from flexsim.run import maneuver
 from flexsim.config import Patch
-from flexsim.analysis.design import joint, maps, thesis
+from flexsim.analysis.design import _newton, joint, maps, thesis
 
 CFG = config.defaults()
 TABLE_4_2 = ([0.21, 0.47, 0.73], [7500.0, 6000.0, 3000.0], [7500.0, 6000.0, 3000.0])
@@ -65,6 +65,34 @@ def test_slew_voltage_steps_every_eigenmode_as_the_plain_recurrence_does():
         ref = np.abs((W[2 * mp.m:] @ y).real).max(axis=1)
         np.testing.assert_allclose(joint.slew_peak_voltage(c, mp, k_L, k_A), ref, rtol=1e-9)
         assert gains is TABLE_4_2 or np.any(lam[~quasi].imag == 0.0)   # a real root stepped
+
+
+@pytest.mark.parametrize("growth, ring", [(0.0, False), (0.0, True), (0.2, False)])
+def test_slew_peaks_ending_the_scan_in_the_free_decay_changes_no_bit(growth, ring):
+    # The kernel stops scanning the load-free tail once a bound says no later sample can reach
+    # the peaks; the full scan (told the load never ends) must give the same floats exactly.
+    # Decaying modes under a slow load (the peak inside it); a short pulse at the end of the
+    # load (ring: the peaks come after it, in the free decay); a growing mode (the tail holds
+    # the peak).
+    rng = np.random.default_rng(3)
+    lam = np.concatenate([-rng.uniform(0.01, 50.0, 7) + 1j * rng.uniform(5.0, 3e3, 7),
+                          [growth + 20j, -90.0]])
+    h = 2e-3
+    e = np.exp(lam * h)
+    g = (rng.standard_normal(lam.size) + 1j * rng.standard_normal(lam.size)) * h
+    W = rng.standard_normal((3, lam.size)) + 1j * rng.standard_normal((3, lam.size))
+    u = np.zeros(20001)
+    if ring:
+        u[5995:6000] = 1.0
+    else:
+        u[:6000] = np.sin(np.linspace(0.0, 2 * np.pi, 6000))
+    static = rng.standard_normal(3) * 1e-3
+    c = np.ascontiguousarray
+    args = (c(e.real), c(e.imag), c(g.real), c(g.imag), static, u)
+    early, full = np.empty(3), np.empty(3)
+    _newton.slew_peaks(*args, 6000, c(W.real), c(W.imag), early)
+    _newton.slew_peaks(*args, u.size, c(W.real), c(W.imag), full)
+    assert early.tobytes() == full.tobytes()
 
 
 def test_layout_violation_in_metres():

@@ -505,19 +505,41 @@ def map_position(omega, B, L, c, rl, rb, mu, cut, accept, kl, ka, K, a, b, over,
 
 # --- The joint design's slew voltage (flexsim.analysis.design.joint.slew_peak_voltage) ---------
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def slew_peaks(er, ei, gr, gi, static, u, Wr, Wi, out):
+def slew_peaks(er, ei, gr, gi, static, u, n_load, Wr, Wi, out):
     """``out[i] = max_n |static[i] u[n] + Re(W[i] . y[n])|`` for the responses of the
     closed-loop eigenmodes to the sampled load ``u`` (T,): ``y_j[n+1] = e_j y_j[n] + g_j u[n]``
     from ``y_j[0] = 0`` (the exact step with the load held; ``e = er + i ei``, ``g = gr + i gi``,
     ``W = Wr + i Wi`` (p, modes)), and ``static`` (p,) the quasi-static roots' part per unit
-    load. One pass over the samples in real arithmetic, no (modes, T) array."""
+    load. One pass over the samples in real arithmetic, no (modes, T) array.
+
+    ``u`` is zero from sample ``n_load`` on (the free decay after the slew). From there the
+    scan ends once no later sample can reach the peaks found: every 16 samples, the bound
+    ``sum_j |W_ij| |y_j|`` on all later ``|s_i|`` (times ``max(1, |e_j|)`` to the power of the
+    samples left, and 1e-9 above the round-off of the sums) is compared with ``out[i]``. So the
+    result is the full scan's, bit for bit."""
     nm = er.size
     p = Wr.shape[0]
     yr = np.zeros(nm)
     yi = np.zeros(nm)
+    wabs = np.sqrt(Wr * Wr + Wi * Wi)
+    rho = 1.0
+    for j in range(nm):
+        rho = max(rho, np.sqrt(er[j] * er[j] + ei[j] * ei[j]))
+    grow = rho ** max(u.size - n_load, 0) * (1.0 + 1e-9)
     for i in range(p):
         out[i] = 0.0
     for n in range(u.size):
+        if n >= n_load and (n - n_load) % 16 == 0:
+            done = True
+            for i in range(p):
+                bound = 0.0
+                for j in range(nm):
+                    bound += wabs[i, j] * np.sqrt(yr[j] * yr[j] + yi[j] * yi[j])
+                if bound * grow >= out[i]:
+                    done = False
+                    break
+            if done:
+                break
         un = u[n]
         for i in range(p):
             s = static[i] * un

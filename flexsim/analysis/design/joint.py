@@ -169,10 +169,12 @@ def slew_peak_voltage(cfg: Config, mp: maps.ModalPatches, k_L, k_A,
     dyn = ~quasi & (lam.imag >= 0.0)
     w = out[:, dyn] * np.where(lam.imag[dyn] > 0.0, 2.0, 1.0)
     static = (out[:, quasi] @ g[quasi]).real
+    loaded = np.nonzero(u)[0]
+    n_load = int(loaded[-1]) + 1 if loaded.size else 0   # the free decay after the slew from here
     peak = np.empty(out.shape[0])
     c = np.ascontiguousarray
     _newton.slew_peaks(c(e[dyn].real), c(e[dyn].imag), c(g[dyn].real), c(g[dyn].imag), static,
-                       u, c(w.real), c(w.imag), peak)
+                       u, n_load, c(w.real), c(w.imag), peak)
     return peak
 
 
