@@ -9,7 +9,7 @@ from flexsim.fe import eigen
 from flexsim import fe
 from flexsim.run import maneuver
 from flexsim.config import Patch
-from flexsim.analysis.design import joint, maps, thesis
+from flexsim.analysis.design import _newton, joint, maps, thesis
 
 CFG = config.defaults()
 TABLE_4_2 = ([0.21, 0.47, 0.73], [7500.0, 6000.0, 3000.0], [7500.0, 6000.0, 3000.0])
@@ -37,6 +37,62 @@ def test_slew_voltage_matches_an_independent_integration():
     ref = np.abs(y).max(axis=0)
     np.testing.assert_allclose(peak, ref, rtol=1e-2)
     assert np.all(peak > 0) and np.all(peak < CFG.pzt.max_voltage_v)
+
+
+def test_slew_voltage_steps_every_eigenmode_as_the_plain_recurrence_does():
+    # The kernel steps one root of each conjugate pair, counted twice, in real arithmetic; the
+    # plain recurrence y_j[n+1] = e_j y_j[n] + g_j u[n] over every root, complex, (roots, T), is
+    # the same sum in another order: equal to round-off (1e-9 relative on the peak leaves 10^5
+    # of margin over the ~1e-14 of 6000 steps). Small gains give real roots in the band too.
+    for gains in (TABLE_4_2, ([0.21, 0.47, 0.73], [300.0] * 3, [300.0] * 3)):
+        c = CFG.with_patches([Patch(start_m=s, k_L=kl, k_A=ka) for s, kl, ka in zip(*gains)])
+        mp = maps.modal_patches(fe.assemble(c), 12)
+        k_L, k_A = np.array(gains[1]), np.array(gains[2])
+        A = maps.state_matrices(mp, k_L[None], k_A[None])[0]
+        f = np.zeros(A.shape[0])
+        f[mp.m:2 * mp.m] = -mp.hub
+        lam, W = np.linalg.eig(A)
+        beta = np.linalg.solve(W, f.astype(complex))
+        h = joint.VOLTAGE_STEP_S
+        u = maneuver.build(c).accel(np.arange(0.0, CFG.sim.duration_s + h, h))
+        quasi = np.abs(lam) >= mp.omega_cut
+        y = np.zeros((lam.size, u.size), complex)
+        for n in range(u.size):
+            y[quasi, n] = -beta[quasi] / lam[quasi] * u[n]
+            if n + 1 < u.size:
+                e = np.exp(lam[~quasi] * h)
+                y[~quasi, n + 1] = e * y[~quasi, n] + beta[~quasi] * (e - 1.0) / lam[~quasi] * u[n]
+        ref = np.abs((W[2 * mp.m:] @ y).real).max(axis=1)
+        np.testing.assert_allclose(joint.slew_peak_voltage(c, mp, k_L, k_A), ref, rtol=1e-9)
+        assert gains is TABLE_4_2 or np.any(lam[~quasi].imag == 0.0)   # a real root stepped
+
+
+@pytest.mark.parametrize("growth, ring", [(0.0, False), (0.0, True), (0.2, False)])
+def test_slew_peaks_ending_the_scan_in_the_free_decay_changes_no_bit(growth, ring):
+    # The kernel stops scanning the load-free tail once a bound says no later sample can reach
+    # the peaks; the full scan (told the load never ends) must give the same floats exactly.
+    # Decaying modes under a slow load (the peak inside it); a short pulse at the end of the
+    # load (ring: the peaks come after it, in the free decay); a growing mode (the tail holds
+    # the peak).
+    rng = np.random.default_rng(3)
+    lam = np.concatenate([-rng.uniform(0.01, 50.0, 7) + 1j * rng.uniform(5.0, 3e3, 7),
+                          [growth + 20j, -90.0]])
+    h = 2e-3
+    e = np.exp(lam * h)
+    g = (rng.standard_normal(lam.size) + 1j * rng.standard_normal(lam.size)) * h
+    W = rng.standard_normal((3, lam.size)) + 1j * rng.standard_normal((3, lam.size))
+    u = np.zeros(20001)
+    if ring:
+        u[5995:6000] = 1.0
+    else:
+        u[:6000] = np.sin(np.linspace(0.0, 2 * np.pi, 6000))
+    static = rng.standard_normal(3) * 1e-3
+    c = np.ascontiguousarray
+    args = (c(e.real), c(e.imag), c(g.real), c(g.imag), static, u)
+    early, full = np.empty(3), np.empty(3)
+    _newton.slew_peaks(*args, 6000, c(W.real), c(W.imag), early)
+    _newton.slew_peaks(*args, u.size, c(W.real), c(W.imag), full)
+    assert early.tobytes() == full.tobytes()
 
 
 def test_layout_violation_in_metres():
