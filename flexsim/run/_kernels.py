@@ -538,6 +538,8 @@ def fe_steps(n0, n1, n_last, prescribed, dissip, hooked, every, x, st, X, V, AS,
     volt = np.zeros(max(p, 1))
     vs = np.zeros(max(p, 1))
     sig = np.zeros(blT.shape[2])          # [A signals | L signals] (2p padded)
+    sig_e = np.zeros(blT.shape[2])        # the same at the step's end (plain clip's check)
+    sig_next = False                      # sig_e holds the next step's start signals
     ms_eta = np.zeros(m_rows)
     u = np.zeros(n_cols)
     y = np.zeros(rows)
@@ -558,9 +560,14 @@ def fe_steps(n0, n1, n_last, prescribed, dissip, hooked, every, x, st, X, V, AS,
         zero = 0     # dissip: held channels whose held voltage failed there (held at 0 V)
         hold_p = 0   # plain clip: free channels whose voltage at the step's end was beyond
         hold_n = 0   # +v_max (hold_p) or -v_max (hold_n): the step again, held there
-        for i in range(sig.size):
-            sig[i] = 0.0
-        _sweep(sig, blT, 0, x[nq:], 1.0, 0, m, sig.size)
+        if sig_next:   # the end check's signals of the state this step starts from
+            for i in range(sig.size):
+                sig[i] = sig_e[i]
+        else:
+            for i in range(sig.size):
+                sig[i] = 0.0
+            _sweep(sig, blT, 0, x[nq:], 1.0, 0, m, sig.size)
+        sig_next = False
         for _attempt in range(2 * p + 2):
             for j in range(4):
                 st[j] = st_save[j]
@@ -732,10 +739,13 @@ def fe_steps(n0, n1, n_last, prescribed, dissip, hooked, every, x, st, X, V, AS,
                 # next (a relay at the step's rate). Leaving the limit is decided at the start.
                 # The A-type law alone keeps the start's clip, as on MuJoCo.
                 changed = False
+                for i in range(sig_e.size):
+                    sig_e[i] = 0.0
+                _sweep(sig_e, blT, 0, y[nq:], 1.0, 0, m, sig_e.size)
+                sig_next = True
                 for i in range(p):
                     if (mask >> i) & 1:
-                        a_e, l_e = _patch_signals(b, l, y, nq, i)
-                        d_e = -k_L[i] * l_e - k_A[i] * a_e
+                        d_e = -k_L[i] * sig_e[p + i] - k_A[i] * sig_e[i]
                         if d_e > v_max:
                             hold_p |= 1 << i
                             changed = True
