@@ -19,7 +19,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from . import _kernels
+from ._kernels import voltage_metrics
 
 
 @dataclass(frozen=True)
@@ -65,7 +65,7 @@ def compute(t, tip, voltage, slew_end_s: float, band_m: float, v_max: float) -> 
     # per patch max |V|, int V^2 dt (trapezoidal) and the samples at the limit, in one pass
     p = voltage.shape[1]
     v_peak, effort, n_sat = np.empty(p), np.empty(p), np.empty(p, np.int64)
-    _kernels.voltage_metrics(t, np.ascontiguousarray(voltage), v_max * (1 - 1e-9), v_peak,
+    voltage_metrics(t, np.ascontiguousarray(voltage), v_max * (1 - 1e-9), v_peak,
                              effort, n_sat)
     return Metrics(
         tip_peak_m=float(np.max(np.abs(tip))) if len(tip) else 0.0,
