@@ -15,11 +15,19 @@ Per step (``sim.timestep_s``, the chain's integrator, ``implicitfast`` by defaul
 - The L-type part is non-collocated (sensed along ``l``, applied along the tendon), so it cannot
   be an actuator velocity term; fed explicitly it chatters (at h = 5e-4 s already). It is applied by
   backward Euler on top of each step: MuJoCo's step is affine in the PZT controls while no force
-  saturates, ``v+ = v_free + G V_L`` with ``G`` (nv, p) measured once at rest
-  (:func:`_ctrl_sensitivity`), so ``V_L = -K_L l(v+)`` solves to ``V_L = -S v_free`` with
-  ``S = (I + K_L L G)^-1 K_L L``; then ``qvel += G V_L`` and ``qpos += h G V_L``. The sum
-  ``V_A + V_L`` is clipped to +-max_voltage_v, as :class:`controllers.PztFeedback` does, and the
-  logged voltage is that sum.
+  saturates, ``v+ = v_free + G V_L`` with ``G`` (nv, p) measured at rest and again wherever a
+  hinge has turned by more than :data:`SENSITIVITY_REFRESH_RAD` since (:func:`_ctrl_sensitivity`,
+  :meth:`LPart.refresh`: where the A part is stiff, ``G``'s error on a bent link enters with
+  ``1/h``), so ``V_L = -K_L l(v+)`` solves to ``V_L = -S v_free`` with
+  ``S = (I + K_L L G)^-1 K_L L``; then ``qvel += G V_L`` and ``qpos += h G V_L``. The clip is
+  at the step's end (:func:`flexsim.run._kernels.end_violation`): a channel whose voltage
+  acting over the step, ``-k_A a+ + V_L``, would be beyond +-max_voltage_v takes the step again
+  held at the limit by the actuator's force limit (its ctrl set past it); a channel the force
+  limit clamped at the step's start keeps only the part of V_L that brings it back inside. The
+  logged voltage is the law at the step's start, ``V_A + V_L``, clipped. (Clipped at the
+  step's start alone, a channel near the limit alternated between the limit and the implicit
+  law from one step to the next: docs/saturation.md.) A-priority clipping keeps the start's
+  clip of the sum, its interval coming from the A part the force limit applied.
 - The dissipative law is made exact for the discrete step instead
   (:func:`flexsim.run._kernels.dissipative_step`): the voltage that acts over a step is
   ``-k_A a+ + u`` (the A part implicit, at the step's end), and the correction ``u`` is chosen
