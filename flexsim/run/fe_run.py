@@ -28,7 +28,12 @@ discretisation ``x+ = Phi x + Gamma_a f_n + Gamma_1 f_{n+1}`` for ``f`` linear o
 stiff (no explicit-update chatter). ``f`` holds the reference ``k_p theta_d`` (exact at both
 ends), the saturated channels' voltage (held at +-V_max over the step: a saturated channel leaves
 the damping matrix; one exponential per saturation pattern, cached) and the nonlinear terms.
-The dissipative law clips a channel whose demand would put energy in to 0 V the same way (held
+A law with an L part (composite, L-type) also checks the clip at the step's end: a channel left
+in the damping matrix whose demand there is beyond +-V_max takes the step again held at that
+limit (backward Euler in the clipped law, as the MuJoCo step; clipped on the start's demand
+alone, a channel near the limit alternated between the limit and the law from one step to the
+next, a relay at the step's rate: docs/saturation.md); the A-type law alone keeps the start's
+clip. The end check's patch signals are the next step's start signals. The dissipative law clips a channel whose demand would put energy in to 0 V the same way (held
 over the step, out of the damping matrix), and checks the step's end too: a channel whose
 composite voltage there would put energy in takes the step again on its A part alone (its L gain
 out of the damping matrix: ``V a = -k_A a^2 <= 0`` all through the step), and a held channel whose
