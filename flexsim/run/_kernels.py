@@ -170,8 +170,8 @@ def end_violation(qvel, force, ctrl, pz, s_full, gain, tendon_w, k_A, v_max, v_l
     step to the next, the one-step relay cycle of docs/saturation.md, whose trace moved with
     every halving of the step. Leaving the limit is decided at the step's start (the force
     limit's), which keeps the held channel's voltage explicit, never a cancellation of the
-    implicit A part through ``G`` (measured at rest: at large deflections its error, times the
-    A part's stiffness, grew a held channel's motion at fine steps)."""
+    implicit A part through ``G`` (tried: with ``G`` measured at rest, its error at large
+    deflections, times the A part's stiffness, grew a held channel's motion at fine steps)."""
     p = len(pz)
     nv = len(qvel)
     for i in range(p):
