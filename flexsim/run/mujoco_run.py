@@ -619,10 +619,7 @@ class LPart:
         k_L = np.asarray(law.k_L, float)
         p = len(k_L)
         hv = sig.hinge_qvel
-        s_mat = np.linalg.solve(np.eye(p) + k_L[:, None] * (ex["lmat"] @ ex["gain"][hv]),
-                                k_L[:, None] * ex["lmat"]) if p else np.zeros((0, len(hv)))
         self.s_full = np.zeros((p, model.nv))
-        self.s_full[:, hv] = s_mat
         self.dof_q = np.asarray(ex["dof_q"], np.int64)
         self.pz = np.asarray(sig.pzt_actuator_ids, np.int64)
         self.v_max = float(law.v_max)
@@ -634,7 +631,7 @@ class LPart:
         self.kl_full[:, hv] = k_L[:, None] * ex["lmat"]
         self.k_A = np.asarray(law.k_A, float).copy()
         self._k_L, self._lmat, self._hv = k_L, ex["lmat"], hv
-        self._model, self._pz = model, list(sig.pzt_actuator_ids)
+        self._model = model
         self._hq = np.asarray(sig.hinge_qpos)
         # G and the hinge angles it was measured at live in ``ex`` (the run's, from prepare):
         # refresh() rewrites them in place, so that an LPart made again (step_once) goes on
@@ -643,7 +640,15 @@ class LPart:
         self._q_measured = ex.setdefault("gain_q", np.zeros(len(self._hq)))
         self.h_gain = model.opt.timestep * self.gain
         self._ex = ex
-        self.refreshes = 0
+        self._solve_s()
+
+    def _solve_s(self) -> None:
+        """``S = (I + K_L L G)^-1 K_L L`` on the hinge velocities, into ``s_full`` (in place)."""
+        p = len(self._k_L)
+        if p:
+            self.s_full[:, self._hv] = np.linalg.solve(
+                np.eye(p) + self._k_L[:, None] * (self._lmat @ self.gain[self._hv]),
+                self._k_L[:, None] * self._lmat)
 
     def refresh(self, qpos) -> bool:
         """Measure ``G`` again at the configuration ``qpos`` when a hinge has turned by more
@@ -659,7 +664,7 @@ class LPart:
         every halving of the step (post-slew RMS 162.8, 162.9, 163.3, 164.0, 165.3, 168.2 mm from
         1 ms to 31 us, unsaturated); measured where the link is, the halvings converge
         (162.62 to 162.57 mm) and the saturated runs with them (docs/saturation.md)."""
-        if not self.active or not len(self._pz):
+        if not self.active or not len(self.pz):
             return False
         q = np.asarray(qpos)[self._hq]
         if np.abs(q - self._q_measured).max() <= SENSITIVITY_REFRESH_RAD:
@@ -667,15 +672,10 @@ class LPart:
         scratch = self._ex.get("scratch")
         if scratch is None:
             scratch = self._ex["scratch"] = mujoco.MjData(self._model)
-        _ctrl_sensitivity(self._model, self._pz, qpos, scratch, self.gain)
+        _ctrl_sensitivity(self._model, self.pz, qpos, scratch, self.gain)
         self.h_gain[:] = self._model.opt.timestep * self.gain
-        p = len(self._k_L)
-        if p and np.any(self._k_L != 0.0):
-            self.s_full[:, self._hv] = np.linalg.solve(
-                np.eye(p) + self._k_L[:, None] * (self._lmat @ self.gain[self._hv]),
-                self._k_L[:, None] * self._lmat)
+        self._solve_s()
         self._q_measured[:] = q
-        self.refreshes += 1
         return True
 
 
