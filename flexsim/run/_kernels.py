@@ -126,11 +126,12 @@ def add_correction(qvel, qpos, gain, h_gain, dof_q, u):
 
 
 @_compile
-def l_correction(qvel, qpos, force, pz, s_full, gain, h_gain, dof_q, lo, hi, v_l):
+def l_correction(qvel, qpos, force, pz, s_full, gain, h_gain, dof_q, lo, hi, v_max, v_l):
     """The L-type part after one ``mj_step``: ``V_L = -S qvel``; where ``V_A + V_L`` leaves its
-    interval ``[lo_i, hi_i]`` (+-v_max, or the dissipative law's half of it; V_A: the PZT actuator
-    forces MuJoCo just applied, ``force[pz]``) the sum is clipped to it; then ``qvel += G V_L``
-    and ``qpos += h G V_L``. Writes V_L into ``v_l`` (p,)."""
+    interval ``[lo_i, hi_i]`` (+-v_max, or A-priority clipping's budget; V_A: the PZT actuator
+    forces MuJoCo just applied, ``force[pz]``, clipped to +-v_max: a free channel's force is not
+    clamped) the sum is clipped to it; then ``qvel += G V_L`` and ``qpos += h G V_L``. Writes
+    into ``v_l`` (p,) what makes ``force[pz] + v_l`` the voltage logged, ``V_A + V_L``."""
     p = len(pz)
     nv = len(qvel)
     clip = False
@@ -139,65 +140,105 @@ def l_correction(qvel, qpos, force, pz, s_full, gain, h_gain, dof_q, lo, hi, v_l
         for j in range(nv):
             acc += s_full[i, j] * qvel[j]
         v_l[i] = -acc
-        total = force[pz[i]] - acc
+        total = min(max(force[pz[i]], -v_max), v_max) - acc
         if total > hi[i] or total < lo[i]:
             clip = True
     if clip:
         for i in range(p):
-            v_a = force[pz[i]]
+            v_a = min(max(force[pz[i]], -v_max), v_max)
             v_l[i] = min(max(v_a + v_l[i], lo[i]), hi[i]) - v_a
     add_correction(qvel, qpos, gain, h_gain, dof_q, v_l)
+    for i in range(p):
+        v_l[i] += min(max(force[pz[i]], -v_max), v_max) - force[pz[i]]
 
 
 # A PZT ctrl beyond any voltage: the actuator's force limit then clamps the channel (held at the
-# limit over the step, MuJoCo dropping its implicit A part): :func:`end_violation`'s re-step.
+# limit over the step, MuJoCo dropping its implicit A part): a held channel of :func:`step_range`.
 HOLD_CTRL = 1.0e9   # below mujoco.mjMAXVAL (1e10), which MuJoCo would warn of as a bad ctrl
 
 
 @_compile
-def end_violation(qvel, force, ctrl, pz, s_full, gain, tendon_w, k_A, v_max, v_l):
-    """After one ``mj_step`` of a law with an L part under plain clipping: the L part
-    ``V_L = -S qvel`` (backward Euler, written into ``v_l``), where a channel the actuator's
-    force limit clamped at the step's start (held at +-v_max over the step, ``|force| = v_max``)
-    keeps only the part of V_L that brings its voltage back inside (as :func:`l_correction`);
-    then the first channel left implicit whose voltage acting over the step, at its end,
-    ``ctrl_i - k_A,i a_i+ + V_L,i`` with ``a+ = W (qvel + G V_L)``, is beyond +-v_max.
-    Returns ``(i, sign)`` of that channel, ``(-1, 0)`` when none: the step then stands, else
-    the caller takes it again with channel i held at ``sign v_max`` (``ctrl = sign``
-    :data:`HOLD_CTRL`: the force limit holds it). So a channel enters the limit on the voltage
-    that would act over the step (backward Euler in the clipped law), not on the one at its
-    start: a start-of-step decision alternated between the limit and the implicit law from one
-    step to the next, the one-step relay cycle of docs/saturation.md, whose trace moved with
-    every halving of the step. Leaving the limit is decided at the step's start (the force
-    limit's), which keeps the held channel's voltage explicit, never a cancellation of the
-    implicit A part through ``G`` (tried: with ``G`` measured at rest, its error at large
-    deflections, times the A part's stiffness, grew a held channel's motion at fine steps)."""
-    p = len(pz)
+def plain_check(qvel, ctrl0, pattern, s_full, gain, kl_full, tendon_w, k_A, v_max, v_l):
+    """After one ``mj_step`` of a law under plain clipping taken with the channels' ``pattern``
+    (0 free: no force limit, its A part implicit; +-1 held at +-v_max by the force limit): the
+    backward-Euler L part of the free channels, written into ``v_l`` (0 on held channels), and
+    the channel whose pattern the step's end contradicts most. Returns ``(i, new)``, ``(-1, 0)``
+    when the pattern holds.
+
+    The law at the step's end is ``V_i = ctrl0_i - k_A,i a_i+ + V_L,i`` (``a+ = W (qvel + G
+    V_L)``, ``V_L,i = -S_i qvel`` for a held channel: what its law would ask). The pattern holds
+    when every free channel's ``V_i`` lies in +-v_max and every channel held at ``s v_max`` has
+    ``s V_i >= v_max``: backward Euler in the clipped law ``V = clip(law)``. For one channel
+    exactly one pattern holds (``V_i`` falls as the voltage that acts rises), so a channel no
+    longer chatters between the limit and the law: decided at the step's start, a held channel
+    overshot over its step and came back held at the other limit, a relay at the step's rate
+    whose trace moved with every halving of the step (docs/saturation.md). A free channel that
+    ends beyond the limit gets held (``new`` = the limit's sign), a held one that ends inside
+    it, or beyond the other limit, is freed (``new`` = 0)."""
+    p = len(pattern)
     nv = len(qvel)
+    n_free = 0
     for i in range(p):
-        acc = 0.0
-        for j in range(nv):
-            acc += s_full[i, j] * qvel[j]
-        v_l[i] = -acc
-        if abs(force[pz[i]]) >= v_max:   # clamped: only back inside
-            total = force[pz[i]] + v_l[i]
-            v_l[i] = min(max(total, -v_max), v_max) - force[pz[i]]
-    worst, sign = -1, 0.0
+        if pattern[i] == 0:
+            n_free += 1
+    for i in range(p):
+        v_l[i] = 0.0
+    if n_free == p:
+        for i in range(p):
+            acc = 0.0
+            for j in range(nv):
+                acc += s_full[i, j] * qvel[j]
+            v_l[i] = -acc
+    elif n_free > 0:
+        # the free channels' backward-Euler L part with the held ones fixed:
+        # (I + K_L L G)_ff V_L,f = -(K_L L qvel)_f
+        idx = np.zeros(n_free, np.int64)
+        k = 0
+        for i in range(p):
+            if pattern[i] == 0:
+                idx[k] = i
+                k += 1
+        mat = np.eye(n_free)
+        rhs = np.zeros(n_free)
+        for r in range(n_free):
+            i = idx[r]
+            acc = 0.0
+            for j in range(nv):
+                acc += kl_full[i, j] * qvel[j]
+            rhs[r] = -acc
+            for q in range(n_free):
+                g = 0.0
+                for j in range(nv):
+                    g += kl_full[i, j] * gain[j, idx[q]]
+                mat[r, q] += g
+        if np.all(np.isfinite(rhs)):
+            sol = np.linalg.solve(mat, rhs)
+            for r in range(n_free):
+                v_l[idx[r]] = sol[r]
+    worst, new = -1, 0
     excess = 0.0
     for i in range(p):
-        if abs(force[pz[i]]) >= v_max:
-            continue
         a_end = 0.0
+        vl_i = v_l[i]
+        if pattern[i] != 0:
+            vl_i = 0.0
+            for j in range(nv):
+                vl_i -= s_full[i, j] * qvel[j]
         for j in range(nv):
             dv = 0.0
             for k in range(p):
                 dv += gain[j, k] * v_l[k]
             a_end += tendon_w[i, j] * (qvel[j] + dv)
-        volt = ctrl[pz[i]] - k_A[i] * a_end + v_l[i]
-        if abs(volt) - v_max > excess:
-            worst, excess = i, abs(volt) - v_max
-            sign = 1.0 if volt > 0.0 else -1.0
-    return worst, sign
+        volt = ctrl0[i] - k_A[i] * a_end + vl_i
+        if pattern[i] == 0:
+            e = abs(volt) - v_max
+            to = 1 if volt > 0.0 else -1
+        else:
+            e = v_max - pattern[i] * volt
+            to = 0
+        if e > excess:
+            worst, new, excess = i, to, e
+    return worst, new
 
 
 # The kernels' clip mode: each channel's voltage interval is +-v_max, the dissipative law's or
@@ -300,7 +341,7 @@ def a_priority_bounds(force, pz, v_max, lo, hi):
     from the A part MuJoCo applied, ``V_A = force[pz]`` (already clamped to +-v_max):
     ``[2 max(V_A, 0) - v_max, v_max + 2 min(V_A, 0)]``. Writes ``lo`` and ``hi`` (p,)."""
     for i in range(len(pz)):
-        v_a = force[pz[i]]
+        v_a = min(max(force[pz[i]], -v_max), v_max)   # a free channel's is not clamped
         lo[i] = 2.0 * max(v_a, 0.0) - v_max
         hi[i] = v_max + 2.0 * min(v_a, 0.0)
 
@@ -309,7 +350,7 @@ def a_priority_bounds(force, pz, v_max, lo, hi):
 def step_range(m_addr, d_addr, n0, n1, external, prescribed, th_d, th_d1, th_d2, arm, hub_q,
                hub_dof, hub_act, qpos, qvel, ctrl, qfrc, force, qacc, log_qpos, log_qvel,
                log_force, log_vl, log_qacc, s_full, gain, h_gain, dof_q, pz, v_max, dissip,
-               tendon_w, use_l, log, hub_dfdv, kl_full, k_A):
+               tendon_w, use_l, log, hub_dfdv, kl_full, k_A, flim, pattern):
     """Steps ``n0 .. n1-1`` of a run (the arguments after ``n1``:
     :func:`flexsim.run.mujoco_run.kernel_args`; those from ``prescribed`` to ``qfrc`` are
     :func:`set_reference`'s). ``external``: the caller has set the step's reference and
@@ -319,12 +360,19 @@ def step_range(m_addr, d_addr, n0, n1, external, prescribed, th_d, th_d1, th_d2,
     :func:`dissipative_step` (``kl_full``: ``K_L L`` on qvel, ``k_A``: the A gains), so the
     logged ``V_i a_i <= 0`` and the step's work is <= 0; 2 it is A-priority clipping's, from the
     A part the step applied (:func:`a_priority_bounds`).
+    Plain clipping (``dissip`` 0, a law with gains, not ``external``) takes each step with the
+    channels' ``pattern`` (p,), carried from step to step: free (0: the PZT actuator's force
+    limit off, ``flim`` = the model's ``actuator_forcelimited``, so its A part is implicit
+    whatever its voltage at the step's start) or held at ``+-v_max`` (+-1: the force limit on,
+    ``ctrl`` = +-:data:`HOLD_CTRL`); where the step's end contradicts the pattern
+    (:func:`plain_check`) that channel's pattern changes and the step is taken again, at most
+    ``2 p + 1`` times.
     ``hub_dfdv``: d(hub actuator force)/d(hub rate) that the integrator treats implicitly
     (``-kv``; 0 where it does not): the logged hub force is the one the step applied,
     ``actuator_force + hub_dfdv (v+ - v)`` (``actuator_force`` is evaluated at the step's start,
     ``-kv v``; the step applies ``-kv v+``). Only the log changes, never the state.
-    Returns the number of steps taken again (:func:`end_violation`): each advanced MuJoCo's
-    ``time`` by one more step, which the caller takes back."""
+    Returns the number of steps taken again: each advanced MuJoCo's ``time`` by one more step,
+    which the caller takes back."""
     p = len(pz)
     v_l = np.zeros(max(p, 1))
     lo = np.full(max(p, 1), -v_max)
@@ -333,6 +381,16 @@ def step_range(m_addr, d_addr, n0, n1, external, prescribed, th_d, th_d1, th_d2,
     save_q = np.zeros(len(qpos))
     save_v = np.zeros(len(qvel))
     resteps = 0
+    # plain and A-priority clipping take each step on the channels' carried pattern
+    patterned = (dissip == CLIP_NONE or dissip == CLIP_A_PRIORITY) and p > 0 and not external
+    gains = use_l
+    for i in range(p):
+        gains = gains or k_A[i] != 0.0
+    patterned = patterned and gains
+    plain = patterned and dissip == CLIP_NONE
+    # the pattern of A-priority clipping is its A part's (the L part clips into what is left)
+    chk_s = s_full if plain else np.zeros_like(s_full)
+    chk_kl = kl_full if plain else np.zeros_like(kl_full)
     for n in range(n0, n1):
         if not external:
             set_reference(n, prescribed, th_d, th_d1, th_d2, arm, hub_q, hub_dof, hub_act, qpos,
@@ -340,30 +398,32 @@ def step_range(m_addr, d_addr, n0, n1, external, prescribed, th_d, th_d1, th_d2,
         if log:
             log_qpos[n, :] = qpos
             log_qvel[n, :] = qvel
-        elif use_l and dissip == CLIP_NONE:
+        elif patterned:
             save_q[:] = qpos
             save_v[:] = qvel
         if dissip == CLIP_DISSIPATIVE:
             dissipative_bounds(qvel, tendon_w, v_max, lo, hi)
-        _mj_step(m_addr, d_addr)
-        if use_l and dissip == CLIP_NONE:
-            # a channel whose voltage at the step's end is beyond the limit: the step again,
-            # that channel held there (end_violation); at most once per channel
+        if patterned:
             for i in range(p):
                 held_ctrl[i] = ctrl[pz[i]]
-            for _ in range(p + 1):
-                k, sgn = end_violation(qvel, force, ctrl, pz, s_full, gain, tendon_w, k_A,
-                                       v_max, v_l)
-                if k < 0:
+            for attempt in range(2 * p + 2):
+                for i in range(p):
+                    flim[pz[i]] = 0 if pattern[i] == 0 else 1
+                    ctrl[pz[i]] = held_ctrl[i] if pattern[i] == 0 else pattern[i] * HOLD_CTRL
+                _mj_step(m_addr, d_addr)
+                k, new = plain_check(qvel, held_ctrl, pattern, chk_s, gain, chk_kl, tendon_w,
+                                     k_A, v_max, v_l)
+                if k < 0 or attempt == 2 * p + 1:
                     break
+                pattern[k] = new
                 qpos[:] = log_qpos[n, :] if log else save_q
                 qvel[:] = log_qvel[n, :] if log else save_v
-                ctrl[pz[k]] = sgn * HOLD_CTRL
                 if not external:
                     set_reference(n, prescribed, th_d, th_d1, th_d2, arm, hub_q, hub_dof,
                                   hub_act, qpos, qvel, ctrl, qfrc)
-                _mj_step(m_addr, d_addr)
                 resteps += 1
+        else:
+            _mj_step(m_addr, d_addr)
         if dissip == CLIP_A_PRIORITY:
             a_priority_bounds(force, pz, v_max, lo, hi)
         if log:
@@ -375,8 +435,9 @@ def step_range(m_addr, d_addr, n0, n1, external, prescribed, th_d, th_d1, th_d2,
                              lo, hi, v_l)
             if log:
                 log_vl[n, :] = v_l[:p]
-        elif use_l and dissip == CLIP_NONE:
-            add_correction(qvel, qpos, gain, h_gain, dof_q, v_l[:p])
+        elif plain:
+            if use_l:
+                add_correction(qvel, qpos, gain, h_gain, dof_q, v_l[:p])
             for i in range(p):
                 ctrl[pz[i]] = held_ctrl[i]
                 # logged: the law at the step's start, clipped (the amplifier's output there)
@@ -385,8 +446,15 @@ def step_range(m_addr, d_addr, n0, n1, external, prescribed, th_d, th_d1, th_d2,
             if log:
                 log_vl[n, :] = v_l[:p]
         elif use_l:
-            l_correction(qvel, qpos, force, pz, s_full, gain, h_gain, dof_q, lo, hi, v_l)
+            l_correction(qvel, qpos, force, pz, s_full, gain, h_gain, dof_q, lo, hi, v_max, v_l)
             if log:
+                log_vl[n, :] = v_l[:p]
+        if patterned and not plain:   # A-priority: the controls back; a free channel's
+            for i in range(p):        # unclamped start force logged clipped
+                ctrl[pz[i]] = held_ctrl[i]
+                if not use_l:
+                    v_l[i] = min(max(force[pz[i]], -v_max), v_max) - force[pz[i]]
+            if log and not use_l:
                 log_vl[n, :] = v_l[:p]
         if prescribed and log:
             log_qacc[n] = qacc[hub_dof]
@@ -547,12 +615,13 @@ def fe_steps(n0, n1, n_last, prescribed, dissip, hooked, every, x, st, X, V, AS,
     term = np.zeros(m)
     nxt = np.zeros(m_rows)
     st_save = np.zeros(4)
+    held_excess = np.zeros(max(p, 1))   # plain clip: how far a freed channel's held step missed
     aa = 0.0   # prescribed: a . a
     for i in range(m):
         aa += rrow[i] * rrow[i]
-    end_clip = False   # a law with an L part under plain clipping clips at the step's end too
+    end_clip = False   # a law with gains under plain clipping: its pattern checked at the step's end
     for i in range(p):
-        end_clip = end_clip or k_L[i] != 0.0
+        end_clip = end_clip or k_L[i] != 0.0 or k_A[i] != 0.0
     for n in range(n0, n1):
         for j in range(4):
             st_save[j] = st[j]
@@ -560,6 +629,8 @@ def fe_steps(n0, n1, n_last, prescribed, dissip, hooked, every, x, st, X, V, AS,
         zero = 0     # dissip: held channels whose held voltage failed there (held at 0 V)
         hold_p = 0   # plain clip: free channels whose voltage at the step's end was beyond
         hold_n = 0   # +v_max (hold_p) or -v_max (hold_n): the step again, held there
+        freed = 0    # plain clip: held channels whose law at the step's end was back inside
+        fixed = 0    # plain clip: channels that contradicted both (held; changed no more)
         if sig_next:   # the end check's signals of the state this step starts from
             for i in range(sig.size):
                 sig[i] = sig_e[i]
@@ -568,7 +639,7 @@ def fe_steps(n0, n1, n_last, prescribed, dissip, hooked, every, x, st, X, V, AS,
                 sig[i] = 0.0
             _sweep(sig, blT, 0, x[nq:], 1.0, 0, m, sig.size)
         sig_next = False
-        for _attempt in range(2 * p + 2):
+        for _attempt in range(3 * p + 2):   # each channel: held, freed, held for good
             for j in range(4):
                 st[j] = st_save[j]
             # the law's voltages at the step's start
@@ -599,6 +670,16 @@ def fe_steps(n0, n1, n_last, prescribed, dissip, hooked, every, x, st, X, V, AS,
                     elif (hold_p >> i) & 1 or (hold_n >> i) & 1:
                         volt[i] = v_max if (hold_p >> i) & 1 else -v_max
                         vs[i] = volt[i]
+                    elif (freed >> i) & 1 and dissip == CLIP_A_PRIORITY:
+                        # its A part freed from the limit: on it alone (no budget left for
+                        # the L part at the step's start), logged clipped
+                        volt[i] = min(max(-k_A[i] * a_i, -v_max), v_max)
+                        vs[i] = 0.0
+                        mask |= (1 << i) | (1 << (i + p))
+                    elif (freed >> i) & 1:   # the law from the start, logged clipped
+                        volt[i] = min(max(d, lo), hi)
+                        vs[i] = 0.0
+                        mask |= 1 << i
                     elif lo <= d <= hi:
                         volt[i] = d
                         vs[i] = 0.0
@@ -729,31 +810,63 @@ def fe_steps(n0, n1, n_last, prescribed, dissip, hooked, every, x, st, X, V, AS,
                 else:
                     eta1[:] = np.linalg.solve(np.eye(m) - s1 * GE1[k, :, :m].T, y[:m].copy())
                 _sweep(y, GE1, k, eta1, s1, 0, m, rows)
-            if hooked or dissip == CLIP_A_PRIORITY or (dissip == CLIP_NONE and not end_clip):
+            if hooked or (dissip != CLIP_DISSIPATIVE and not end_clip):
                 break
-            if dissip == CLIP_NONE:
-                # A law with an L part: a free channel whose voltage at the step's end is
-                # beyond the limit takes the step again held there (backward Euler in the
-                # clipped law, as the MuJoCo step: end_violation); decided at the start alone, a
-                # clipped channel alternated between the limit and the law from one step to the
-                # next (a relay at the step's rate). Leaving the limit is decided at the start.
-                # The A-type law alone keeps the start's clip, as on MuJoCo.
-                changed = False
+            if dissip != CLIP_DISSIPATIVE:
+                # The channels' pattern checked at the step's end (backward Euler in the clipped
+                # law, as the MuJoCo step: plain_check): a free channel whose law there is
+                # beyond the limit takes the step again held there, a held one whose law is
+                # back inside (or beyond the other limit) takes it again free. Decided at the
+                # step's start, a clipped channel alternated between the limit and the law from
+                # one step to the next (a relay at the step's rate). A channel that contradicts
+                # both (the law crosses the limit within the step) takes the one it contradicts
+                # less. The worst first.
+                # A-priority clipping: the same for its A part alone (the L part then clips
+                # into what the A part leaves, at the step's start).
                 for i in range(sig_e.size):
                     sig_e[i] = 0.0
                 _sweep(sig_e, blT, 0, y[nq:], 1.0, 0, m, sig_e.size)
                 sig_next = True
+                worst = -1
+                excess = 0.0
+                to = 0.0
+                at_worst = False
                 for i in range(p):
-                    if (mask >> i) & 1:
+                    if (fixed >> i) & 1:
+                        continue
+                    if dissip == CLIP_NONE:
                         d_e = -k_L[i] * sig_e[p + i] - k_A[i] * sig_e[i]
-                        if d_e > v_max:
-                            hold_p |= 1 << i
-                            changed = True
-                        elif d_e < -v_max:
-                            hold_n |= 1 << i
-                            changed = True
-                if not changed:
+                        at_limit = not (mask >> i) & 1
+                    else:
+                        d_e = -k_A[i] * sig_e[i]
+                        at_limit = ((hold_p | hold_n) >> i) & 1 == 1 or (
+                            not (freed >> i) & 1 and abs(k_A[i] * sig[i]) >= v_max)
+                    if at_limit:
+                        e = v_max - (d_e if volt[i] > 0.0 else -d_e)
+                    else:
+                        e = abs(d_e) - v_max
+                    if e > excess:
+                        worst, excess, to, at_worst = i, e, d_e, at_limit
+                if worst < 0:
                     break
+                i = worst
+                bit = 1 << i
+                d_e = to
+                if not at_worst:        # free, ends beyond: held there
+                    if freed & bit:     # contradicts both: the pattern it contradicts less
+                        fixed |= bit
+                        if excess <= held_excess[i]:
+                            continue    # free (taken again alike: the others' checks go on)
+                        freed &= ~bit
+                    if d_e > 0.0:
+                        hold_p |= bit
+                    else:
+                        hold_n |= bit
+                else:                   # held, ends inside (or beyond the other limit): free
+                    hold_p &= ~bit
+                    hold_n &= ~bit
+                    freed |= bit
+                    held_excess[i] = excess
                 continue
             # The law at the step's end: a channel whose composite voltage there would put
             # energy in takes the step again on its A part alone (dissipative throughout:

@@ -28,12 +28,17 @@ discretisation ``x+ = Phi x + Gamma_a f_n + Gamma_1 f_{n+1}`` for ``f`` linear o
 stiff (no explicit-update chatter). ``f`` holds the reference ``k_p theta_d`` (exact at both
 ends), the saturated channels' voltage (held at +-V_max over the step: a saturated channel leaves
 the damping matrix; one exponential per saturation pattern, cached) and the nonlinear terms.
-A law with an L part (composite, L-type) also checks the clip at the step's end: a channel left
-in the damping matrix whose demand there is beyond +-V_max takes the step again held at that
-limit (backward Euler in the clipped law, as the MuJoCo step; clipped on the start's demand
-alone, a channel near the limit alternated between the limit and the law from one step to the
-next, a relay at the step's rate: docs/saturation.md); the A-type law alone keeps the start's
-clip. The end check's patch signals are the next step's start signals. The dissipative law clips a channel whose demand would put energy in to 0 V the same way (held
+Under plain clipping each channel's pattern (in the damping matrix, or held) is checked at the
+step's end, as on the MuJoCo step (backward Euler in the clipped law): a channel left in the
+damping matrix whose demand there is beyond +-V_max takes the step again held at that limit, and
+a held channel whose demand there is back inside (or beyond the other limit) takes it again in
+the damping matrix; one that contradicts both (its demand crosses the limit within the step)
+takes the pattern whose end misses by less. Decided on the start's demand alone, a channel near
+the limit alternated between the limit and the law from one step to the next, a relay at the
+step's rate whose trace moved with every halving of the step (docs/saturation.md). A-priority
+clipping checks its A part so (a channel freed from the limit takes that step on its A part
+alone); its L part clips into what the A part leaves at the step's start. The end check's
+patch signals are the next step's start signals. The dissipative law clips a channel whose demand would put energy in to 0 V the same way (held
 over the step, out of the damping matrix), and checks the step's end too: a channel whose
 composite voltage there would put energy in takes the step again on its A part alone (its L gain
 out of the damping matrix: ``V a = -k_A a^2 <= 0`` all through the step), and a held channel whose
@@ -281,9 +286,10 @@ class _Patterns:
         self.key = (key, tuple(np.asarray(law.k_L, float)), tuple(np.asarray(law.k_A, float)),
                     cfg.hub.kp_nm_per_rad, cfg.hub.kv_nms_per_rad, h, prescribed)
         p = md.b.shape[0]
-        # bits 0..p-1: the channel is in the damping matrix; for the dissipative law, bits
-        # p..2p-1: on its A part alone (the law's end-of-step check, :func:`_kernels.fe_steps`)
-        two = _jit.clip_mode(law) == _jit.CLIP_DISSIPATIVE
+        # bits 0..p-1: the channel is in the damping matrix; for the dissipative law and
+        # A-priority clipping, bits p..2p-1: on its A part alone (their end-of-step checks,
+        # :func:`_kernels.fe_steps`)
+        two = _jit.clip_mode(law) in (_jit.CLIP_DISSIPATIVE, _jit.CLIP_A_PRIORITY)
         self.slot = np.full(1 << (2 * p if two else p), -1, dtype=np.int64)
         self.slots: dict[int, int] = {}
         self._stack: list[tuple] = []

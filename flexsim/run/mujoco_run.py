@@ -19,15 +19,19 @@ Per step (``sim.timestep_s``, the chain's integrator, ``implicitfast`` by defaul
   hinge has turned by more than :data:`SENSITIVITY_REFRESH_RAD` since (:func:`_ctrl_sensitivity`,
   :meth:`LPart.refresh`: where the A part is stiff, ``G``'s error on a bent link enters with
   ``1/h``), so ``V_L = -K_L l(v+)`` solves to ``V_L = -S v_free`` with
-  ``S = (I + K_L L G)^-1 K_L L``; then ``qvel += G V_L`` and ``qpos += h G V_L``. The clip is
-  at the step's end (:func:`flexsim.run._kernels.end_violation`): a channel whose voltage
-  acting over the step, ``-k_A a+ + V_L``, would be beyond +-max_voltage_v takes the step again
-  held at the limit by the actuator's force limit (its ctrl set past it); a channel the force
-  limit clamped at the step's start keeps only the part of V_L that brings it back inside. The
-  logged voltage is the law at the step's start, ``V_A + V_L``, clipped. (Clipped at the
-  step's start alone, a channel near the limit alternated between the limit and the implicit
-  law from one step to the next: docs/saturation.md.) A-priority clipping keeps the start's
-  clip of the sum, its interval coming from the A part the force limit applied.
+  ``S = (I + K_L L G)^-1 K_L L``; then ``qvel += G V_L`` and ``qpos += h G V_L``.
+- Plain clipping (composite, A-type, L-type) is backward Euler in the clipped law
+  ``V = clip(law)``: each channel is free (its force limit off, so its A part is implicit
+  whatever its voltage at the step's start, and its L part the backward-Euler correction) or
+  held at +-max_voltage_v by the force limit (ctrl set past it, no L correction), a pattern
+  carried from step to step and checked at the step's end
+  (:func:`flexsim.run._kernels.plain_check`): a free channel whose law there, ``-k_A a+ +
+  V_L``, is beyond the limit, or a held one whose law is back inside, takes the step again
+  with its pattern changed. For one channel exactly one pattern passes. The logged voltage is
+  the law at the step's start, ``V_A + V_L``, clipped. (Decided at the step's start, a channel
+  near the limit alternated between the limit and the law from one step to the next, a relay at
+  the step's rate: docs/saturation.md.) A-priority clipping keeps the start's clip of the sum,
+  its interval coming from the A part the force limit applied.
 - The dissipative law is made exact for the discrete step instead
   (:func:`flexsim.run._kernels.dissipative_step`): the voltage that acts over a step is
   ``-k_A a+ + u`` (the A part implicit, at the step's end), and the correction ``u`` is chosen
@@ -384,7 +388,8 @@ def kernel_args(data, sig, ex, l_part: "LPart", prescribed: bool, reference, log
             data.qvel, data.ctrl, data.qfrc_applied, data.actuator_force, data.qacc, *logs,
             l_part.s_full, l_part.gain, l_part.h_gain, l_part.dof_q, l_part.pz, l_part.v_max,
             l_part.clip_mode, l_part.tendon_w, bool(use_l), bool(log),
-            float(ex.get("hub_dfdv", 0.0)), l_part.kl_full, l_part.k_A)
+            float(ex.get("hub_dfdv", 0.0)), l_part.kl_full, l_part.k_A, l_part.flim,
+            l_part.pattern)
 
 
 def omega_max(model) -> float:
@@ -640,6 +645,13 @@ class LPart:
         self._q_measured = ex.setdefault("gain_q", np.zeros(len(self._hq)))
         self.h_gain = model.opt.timestep * self.gain
         self._ex = ex
+        # plain clipping's per-channel pattern (free / held), carried from step to step and
+        # from one LPart of the run to the next (step_once), and the force-limit flags it sets
+        pattern = ex.get("pattern")
+        if pattern is None or len(pattern) != p:
+            pattern = ex["pattern"] = np.zeros(p, np.int64)
+        self.pattern = pattern
+        self.flim = model.actuator_forcelimited
         self._solve_s()
 
     def _solve_s(self) -> None:

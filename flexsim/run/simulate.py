@@ -319,8 +319,9 @@ def _saturation_warnings(cfg, law, model, raw: Trajectory, metrics) -> tuple[str
     if model == "fe" and int(raw.info.get("fe_modes", 0)) > SATURATED_FE_MODES:
         return (f"the PZT voltage saturated; with sim.fe_modes = {raw.info['fe_modes']} the "
                 f"FE model's undamped high modes can decide a saturated run's verdict (fast "
-                f"slews diverged at 20-80 modes with a 1 ms step, not at {SATURATED_FE_MODES} "
-                f"or the default 6): check with sim.fe_modes <= {SATURATED_FE_MODES} "
+                f"slews are not converged at 20-80 modes with a 1 ms step, held at the limit "
+                f"at 90 degrees, but are at {SATURATED_FE_MODES} and the default 6): check "
+                f"with sim.fe_modes <= {SATURATED_FE_MODES} "
                 f"(docs/saturation.md)",)
     return ()
 

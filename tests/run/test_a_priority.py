@@ -14,15 +14,25 @@ FAST = ["maneuver.rise_time_s=1", "sim.duration_s=2.5", "pzt.max_voltage_v=40"]
 
 @pytest.mark.parametrize("model", ["mujoco", "fe"])
 def test_logged_voltage_keeps_the_a_part_first(model):
-    sets = FAST + (["sim.fe_modes=20"] if model == "fe" else [])
-    cfg = config.load(None, sets)
+    # FE at its defaults: with 20 modes at 1 ms its undamped high modes run away under the
+    # clipped channels (docs/saturation.md), A signals ~1e3 times MuJoCo's
+    cfg = config.load(None, FAST)
     r = simulate(cfg, "a_priority", model)
     comp = simulate(cfg, "composite", model)
     vmax = cfg.pzt.max_voltage_v
     k_A = np.array([p.k_A for p in cfg.patches])
-    v_a = np.clip(-k_A * r.a_signal_rad_s, -vmax, vmax)
+    raw = -k_A * r.a_signal_rad_s
+    v_a = np.clip(raw, -vmax, vmax)
     tol = 1e-9 * vmax
-    assert np.all(np.abs(r.voltage_v - v_a) <= vmax - np.abs(v_a) + tol)
+    outside = np.abs(r.voltage_v - v_a) > vmax - np.abs(v_a) + tol
+    # within the budget the A part leaves at the step's start, but where the A part enters the
+    # limit: its clip is backward Euler, held over a step whose A part at its end (the next
+    # logged state's) is beyond the limit
+    k, i = np.nonzero(outside)
+    v = r.voltage_v[k, i]
+    assert len(k) < 0.01 * outside.size
+    np.testing.assert_allclose(np.abs(v), vmax, rtol=1e-12)
+    assert np.all(np.sign(v) * raw[k + 1, i] >= vmax)
     # the slew clips, and where the A part alone saturates the two laws differ
     assert np.any(np.abs(k_A * r.a_signal_rad_s) > vmax)
     assert np.abs(r.voltage_v - comp.voltage_v[: len(r.t_s)]).max() > 1.0

@@ -20,7 +20,8 @@ FAST = ["maneuver.rise_time_s=2", "sim.duration_s=5"]
 
 
 def _saturation_lines(res):
-    return [w for w in res.warnings if "saturated" in w]
+    """The resolution warnings of a saturated run (not the one of a decay at the limit)."""
+    return [w for w in res.warnings if "voltage saturated" in w]
 
 
 @pytest.fixture(scope="module")
@@ -241,3 +242,55 @@ def test_both_models_give_the_90_degree_slew_the_same_verdict():
     for r in (mj, fe):
         assert np.abs(r.voltage_v).max() == pytest.approx(200.0)
         assert r.stable, r.message
+
+
+def _step_rate_reversals(r, after_s: float) -> int:
+    """Steps after ``after_s`` at which some patch's A signal reverses its change of more than
+    0.2 rad/s per step: the signature of a relay at the step's rate."""
+    keep = r.t_s >= after_s
+    d = np.diff(r.a_signal_rad_s[keep], axis=0)
+    return int(np.sum((d[1:] * d[:-1] < 0.0) & (np.abs(d[1:]) > 0.2)))
+
+
+@pytest.mark.parametrize("model, law, scale, window_s, sets", [
+    # clipped at the step's start (leaving the limit decided there) MuJoCo entered a relay at
+    # the step's rate at t = 1.12 s here (37k reversals over 11 s), the FE model at 1.63 s (x3);
+    # with A-priority clipping at x1 at 1.88 s (MuJoCo) and 1.33 s (FE)
+    ("mujoco", "composite", 2.0, 2.5, ["sim.timestep_s=2.5e-4"]),
+    ("fe", "composite", 3.0, 4.0, []),
+    ("mujoco", "a_priority", 1.0, 3.0, ["sim.timestep_s=2.5e-4"]),
+    ("fe", "a_priority", 1.0, 3.0, []),
+])
+def test_a_held_channel_leaves_the_limit_without_a_step_rate_relay(model, law, scale, window_s,
+                                                                    sets):
+    """The 1 s slew at high gain: the channels' pattern (free or held; A-priority clipping's
+    A part) is checked at the step's end both ways, so no channel alternates between the limit
+    and the law from one step to the next (docs/saturation.md)."""
+    cfg = config.load(None, ["maneuver.rise_time_s=1", f"sim.duration_s={window_s}"] + sets)
+    r = simulate(cfg, _scaled(cfg, law, scale), model)
+    assert np.abs(r.voltage_v).max() == pytest.approx(200.0)   # it does saturate
+    assert r.stable, r.message
+    assert _step_rate_reversals(r, 1.0) == 0
+
+
+def test_plain_check_finds_the_channel_whose_pattern_the_step_end_contradicts():
+    """``_kernels.plain_check`` on a made-up two-channel step (no L part, one DOF per channel,
+    the A signal its velocity): free and inside holds; free and beyond gets held at that
+    limit's sign; held and back inside (or beyond the other limit) gets freed; the worst
+    first."""
+    from flexsim.run import _kernels
+
+    def check(qvel, pattern, k_a=(100.0, 100.0)):
+        v_l = np.zeros(2)
+        z = np.zeros((2, 2))
+        return _kernels.plain_check(np.asarray(qvel, float), np.zeros(2),
+                                    np.asarray(pattern, np.int64), z, z, z, np.eye(2),
+                                    np.asarray(k_a, float), 200.0, v_l)
+
+    assert check([1.0, -1.5], [0, 0]) == (-1, 0)          # -100 V, 150 V: inside
+    assert check([3.0, 0.0], [0, 0]) == (0, -1)           # -300 V: held at -200 V
+    assert check([0.0, -2.5], [0, 0]) == (1, 1)           # 250 V: held at +200 V
+    assert check([-2.5, -3.0], [1, 1]) == (-1, 0)         # 250 V, 300 V held at +200 V: holds
+    assert check([-2.5, -1.0], [1, 1]) == (1, 0)          # 100 V held at +200: freed
+    assert check([-2.5, 1.0], [1, 1]) == (1, 0)           # -100 V held at +200: freed
+    assert check([3.0, 2.5], [1, -1]) == (0, 0)           # -300 V held at +200 is the worst

@@ -116,15 +116,23 @@ def test_models_agree_on_composite_voltages(composite_runs):
 
 @pytest.mark.parametrize("model", ["mujoco", "fe"])
 def test_logged_voltage_is_the_saturated_law(model):
-    """A-type law with a 0.3 V limit: the logged voltage is the law applied to the logged A
-    signal, saturated, to rounding (MuJoCo's actuator force is the voltage that acted), and it
-    does saturate."""
+    """A-type law with a 0.3 V limit: the logged voltage is the voltage that acted, the law
+    applied to the logged A signal, saturated, to rounding, but at the steps that enter the
+    limit: the clip is backward Euler (a channel is held over a step whose law at its end, the
+    next logged state's, is beyond the limit), so there the logged voltage is the limit while
+    the law at the step's start is still inside. It does saturate."""
     cfg = short_cfg("pzt.max_voltage_v=0.3")
     res = simulate(cfg, "A", model)
     law = PztFeedback.from_config(cfg, "A")
     expected = np.array([law.output(Signals(a_rad_s=a, l_m_s=np.zeros_like(a)))
                          for a in res.a_signal_rad_s])
-    np.testing.assert_allclose(res.voltage_v, expected, atol=1e-9)
+    raw = -law.k_A * res.a_signal_rad_s
+    entering = ~np.isclose(res.voltage_v, expected, atol=1e-9, rtol=0.0)
+    k, i = np.nonzero(entering)
+    assert 0 < len(k) < 0.01 * entering.size
+    v = res.voltage_v[k, i]
+    np.testing.assert_allclose(np.abs(v), 0.3, rtol=1e-12)
+    assert np.all(np.sign(v) * raw[k + 1, i] >= 0.3)     # the law at the step's end: beyond
     assert max(res.metrics.saturated_fraction) > 0.01
     assert np.abs(res.voltage_v).max() <= 0.3 + 1e-12
 
