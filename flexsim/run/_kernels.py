@@ -588,10 +588,13 @@ def fe_steps(n0, n1, n_last, prescribed, dissip, hooked, every, x, st, X, V, AS,
     [b; l]^T as (1, m, rows); ``a_hub`` the coupling ``a``, ``kdiag`` diag(K). Columns whose
     input is exactly zero (theta' = 0, no channel held) are skipped: adding their zeros would
     not change a bit. ``hooked``: the voltages ``V[n]`` were set by the caller (all channels
-    held). ``dissip``: the clip mode, 0 +-v_max, 1 the dissipative law (its half of the
-    interval at the step's start, and its end-of-step check: a failing channel takes the step
-    on its A part alone, pattern bit ``p + i``, or a held one at 0 V), 2 A-priority clipping
-    (the interval the A part, clipped alone, leaves). Returns ``(n, code, mask)``: ``code``
+    held). ``dissip``: the clip mode, 0 +-v_max (each channel's pattern checked at the step's
+    end both ways), 1 the dissipative law (its half of the interval at the step's start, a
+    channel outside it on its A part alone, pattern bit ``p + i``; and its end-of-step check: a
+    failing channel takes the step on its A part alone, one whose A part alone ends beyond
+    v_max held at the limit, a held one at 0 V), 2 A-priority clipping (the interval the A
+    part, clipped alone, leaves; its A part's pattern checked at the step's end, a channel
+    freed from the limit on its A part alone). Returns ``(n, code, mask)``: ``code``
     FE_CHUNK_END (``n = n1``), FE_DONE (``n = n_last`` logged), FE_NEW_PATTERN (state n needs
     pattern ``mask``: nothing of step n done; call again), FE_DIVERGED (state n is not finite
     or beyond the link's length)."""
@@ -616,6 +619,7 @@ def fe_steps(n0, n1, n_last, prescribed, dissip, hooked, every, x, st, X, V, AS,
     nxt = np.zeros(m_rows)
     st_save = np.zeros(4)
     held_excess = np.zeros(max(p, 1))   # plain clip: how far a freed channel's held step missed
+    a_end_d = np.zeros(max(p, 1))       # dissip: an a_held channel's A demand at the step's end
     aa = 0.0   # prescribed: a . a
     for i in range(m):
         aa += rrow[i] * rrow[i]
@@ -625,7 +629,8 @@ def fe_steps(n0, n1, n_last, prescribed, dissip, hooked, every, x, st, X, V, AS,
     for n in range(n0, n1):
         for j in range(4):
             st_save[j] = st[j]
-        a_only = 0   # dissip: channels whose composite voltage failed at the step's end
+        a_only = 0   # dissip: channels on their A part alone (composite out, or failed at the end)
+        a_held = 0   # dissip: of those, channels whose A part ended beyond v_max (held there)
         zero = 0     # dissip: held channels whose held voltage failed there (held at 0 V)
         hold_p = 0   # plain clip: free channels whose voltage at the step's end was beyond
         hold_n = 0   # +v_max (hold_p) or -v_max (hold_n): the step again, held there
@@ -680,12 +685,24 @@ def fe_steps(n0, n1, n_last, prescribed, dissip, hooked, every, x, st, X, V, AS,
                         volt[i] = min(max(d, lo), hi)
                         vs[i] = 0.0
                         mask |= 1 << i
+                    elif (a_held >> i) & 1:   # dissip: its A part alone ended beyond v_max
+                        volt[i] = min(max(a_end_d[i], lo), hi)
+                        vs[i] = volt[i]
+                    elif dissip == CLIP_DISSIPATIVE and (
+                            (a_only >> i) & 1 or not lo <= d <= hi):
+                        # the dissipative law: where its composite demand leaves the interval
+                        # (or failed at the step's end) its A part alone, dissipative all
+                        # through the step whatever its size at the start (logged clipped),
+                        # as the MuJoCo step's first fallback; held only if the A part ends
+                        # the step beyond v_max (a_held)
+                        a_only |= 1 << i
+                        volt[i] = min(max(-k_A[i] * a_i, lo), hi)
+                        vs[i] = 0.0
+                        mask |= (1 << i) | (1 << (i + p))
                     elif lo <= d <= hi:
                         volt[i] = d
                         vs[i] = 0.0
                         mask |= 1 << i
-                        if (a_only >> i) & 1:
-                            mask |= 1 << (i + p)
                     else:
                         volt[i] = min(max(d, lo), hi)
                         vs[i] = volt[i]
@@ -878,6 +895,10 @@ def fe_steps(n0, n1, n_last, prescribed, dissip, hooked, every, x, st, X, V, AS,
                 if (mask >> i) & 1:
                     if not (a_only >> i) & 1 and (-k_L[i] * l_e - k_A[i] * a_e) * a_e > 0.0:
                         a_only |= 1 << i
+                        changed = True
+                    elif (a_only >> i) & 1 and abs(k_A[i] * a_e) > v_max:
+                        a_held |= 1 << i
+                        a_end_d[i] = -k_A[i] * a_e
                         changed = True
                 elif not (zero >> i) & 1 and vs[i] * a_e > 0.0:
                     zero |= 1 << i

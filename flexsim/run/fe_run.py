@@ -38,13 +38,18 @@ the limit alternated between the limit and the law from one step to the next, a 
 step's rate whose trace moved with every halving of the step (docs/saturation.md). A-priority
 clipping checks its A part so (a channel freed from the limit takes that step on its A part
 alone); its L part clips into what the A part leaves at the step's start. The end check's
-patch signals are the next step's start signals. The dissipative law clips a channel whose demand would put energy in to 0 V the same way (held
-over the step, out of the damping matrix), and checks the step's end too: a channel whose
-composite voltage there would put energy in takes the step again on its A part alone (its L gain
-out of the damping matrix: ``V a = -k_A a^2 <= 0`` all through the step), and a held channel whose
-A signal there has its voltage's sign is held at 0 V instead. So ``V a <= 0`` at both ends of
-every step. (Checked at the start only, the law chattered at the step's rate: on the default slew
-it left the post-slew RMS within 2 % of hub-only while MuJoCo's end-checked step gave 31 %.)
+patch signals are the next step's start signals. The dissipative law takes a channel whose
+composite demand at the step's start would put energy in, or is beyond +-V_max, on its A part
+alone (its L gain out of the damping matrix: ``V a = -k_A a^2 <= 0`` all through the step), as
+the MuJoCo step's first fallback; and it checks the step's end: a channel whose composite voltage
+there would put energy in takes the step again on its A part alone, one on its A part alone
+whose A part ends the step beyond +-V_max takes it again held at the limit (out of the damping
+matrix), and a held channel whose A signal there has its voltage's sign is held at 0 V instead.
+So ``V a <= 0`` at both ends of every step.
+(Checked at the start only, the law chattered at the step's rate: on the default slew it left
+the post-slew RMS within 2 % of hub-only while MuJoCo's end-checked step gave 31 %. Held at 0 V
+or at the limit from the step's start where the A part alone would do, it removed almost nothing
+on the 1 s slew: 0.99 of hub-only against MuJoCo's 0.93.)
 In ``prescribed`` mode the hub row is dropped and theta, theta', theta'' come from the profile.
 
 Rotating-frame term, implicit. ``theta'^2 Ms eta`` is stiffness-sized (Kane's 10 m link at

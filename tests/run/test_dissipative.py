@@ -6,10 +6,14 @@ the slew never rises beyond the integrator's round-off; on the MuJoCo model it d
 well as A-type on the thesis's slew and on the issue's 2 s slew (stable there, exit 0), and
 takes energy out after that fast slew where the composite law is held by the amplifier limit."""
 
+from dataclasses import replace
+
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from controllers import PztFeedback
 from flexsim import config
 from flexsim.run.simulate import simulate
 
@@ -136,3 +140,25 @@ def test_fe_dissipative_is_stable_on_the_issues_2_s_slew(capsys):
     assert r.pzt_power_w.max() <= _power_bound(r)
     after = _energy_never_rises_after(r, cfg.maneuver.rise_time_s)
     assert after[-1] < 0.05 * after[0]
+
+
+@pytest.mark.parametrize("scale", [1.0, 3.0])
+def test_fe_dissipative_matches_mujoco_on_a_fast_slew(scale):
+    """The 1 s slew: where the composite demand would put energy in, or is beyond the limit,
+    the FE step falls back to the A part alone (dissipative all through the step), as the
+    MuJoCo step does, and holds a channel at the limit only where its A part ends the step
+    beyond it. Held at 0 V or at the limit from the step's start instead, the FE law removed
+    almost nothing there (post-slew RMS 0.99 of hub-only at x1, 1.00 at x3, against MuJoCo's
+    0.93 and 0.91); now the two models are within 0.01 of hub-only of each other and the FE
+    run logs no positive power."""
+    cfg = config.load(None, ["maneuver.rise_time_s=1", "sim.duration_s=6"])
+    base = PztFeedback.from_config(cfg, "dissipative")
+    law = replace(base, k_L=scale * base.k_L, k_A=scale * base.k_A)
+    fe, mj = simulate(cfg, law, "fe"), simulate(cfg, law, "mujoco")
+    ratio_fe, ratio_mj = (r.metrics.tip_rms_after_slew_m
+                          / simulate(cfg, "hub", model).metrics.tip_rms_after_slew_m
+                          for r, model in ((fe, "fe"), (mj, "mujoco")))
+    assert fe.stable and mj.stable
+    assert abs(ratio_fe - ratio_mj) < 0.01, (ratio_fe, ratio_mj)
+    assert ratio_fe < 0.97
+    assert fe.pzt_power_w.max() <= _power_bound(fe)
