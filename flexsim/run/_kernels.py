@@ -157,24 +157,11 @@ def l_correction(qvel, qpos, force, pz, s_full, gain, h_gain, dof_q, lo, hi, v_m
 HOLD_CTRL = 1.0e9   # below mujoco.mjMAXVAL (1e10), which MuJoCo would warn of as a bad ctrl
 
 
-@_compile
-def plain_check(qvel, ctrl0, pattern, s_full, gain, kl_full, tendon_w, k_A, v_max, v_l):
-    """After one ``mj_step`` of a law under plain clipping taken with the channels' ``pattern``
-    (0 free: no force limit, its A part implicit; +-1 held at +-v_max by the force limit): the
-    backward-Euler L part of the free channels, written into ``v_l`` (0 on held channels), and
-    the channel whose pattern the step's end contradicts most. Returns ``(i, new)``, ``(-1, 0)``
-    when the pattern holds.
-
-    The law at the step's end is ``V_i = ctrl0_i - k_A,i a_i+ + V_L,i`` (``a+ = W (qvel + G
-    V_L)``, ``V_L,i = -S_i qvel`` for a held channel: what its law would ask). The pattern holds
-    when every free channel's ``V_i`` lies in +-v_max and every channel held at ``s v_max`` has
-    ``s V_i >= v_max``: backward Euler in the clipped law ``V = clip(law)``. For one channel
-    exactly one pattern holds (``V_i`` falls as the voltage that acts rises), so a channel no
-    longer chatters between the limit and the law: decided at the step's start, a held channel
-    overshot over its step and came back held at the other limit, a relay at the step's rate
-    whose trace moved with every halving of the step (docs/saturation.md). A free channel that
-    ends beyond the limit gets held (``new`` = the limit's sign), a held one that ends inside
-    it, or beyond the other limit, is freed (``new`` = 0)."""
+@_inline
+def _free_l_part(qvel, pattern, s_full, gain, kl_full, v_l):
+    """The backward-Euler L part of the channels free in ``pattern`` (0) after one ``mj_step``,
+    the others' fixed: ``V_L = -S qvel`` when every channel is free, else
+    ``(I + K_L L G)_ff V_L,f = -(K_L L qvel)_f``; 0 on the others. Writes ``v_l`` (p,)."""
     p = len(pattern)
     nv = len(qvel)
     n_free = 0
@@ -215,20 +202,52 @@ def plain_check(qvel, ctrl0, pattern, s_full, gain, kl_full, tendon_w, k_A, v_ma
             sol = np.linalg.solve(mat, rhs)
             for r in range(n_free):
                 v_l[idx[r]] = sol[r]
+
+
+@_inline
+def _end_parts(i, qvel, pattern, s_full, gain, tendon_w, v_l):
+    """Channel i's A signal at the step's end, ``a+ = W_i (qvel + G V_L)``, and its L part
+    there: ``v_l[i]`` where it is free, ``-S_i qvel`` (what its law would ask) elsewhere."""
+    nv = len(qvel)
+    p = len(pattern)
+    a_end = 0.0
+    for j in range(nv):
+        dv = 0.0
+        for k in range(p):
+            dv += gain[j, k] * v_l[k]
+        a_end += tendon_w[i, j] * (qvel[j] + dv)
+    vl_i = v_l[i]
+    if pattern[i] != 0:
+        vl_i = 0.0
+        for j in range(nv):
+            vl_i -= s_full[i, j] * qvel[j]
+    return a_end, vl_i
+
+
+@_compile
+def plain_check(qvel, ctrl0, pattern, s_full, gain, kl_full, tendon_w, k_A, v_max, v_l):
+    """After one ``mj_step`` of a law under plain clipping taken with the channels' ``pattern``
+    (0 free: no force limit, its A part implicit; +-1 held at +-v_max by the force limit): the
+    backward-Euler L part of the free channels, written into ``v_l`` (0 on held channels), and
+    the channel whose pattern the step's end contradicts most. Returns ``(i, new)``, ``(-1, 0)``
+    when the pattern holds.
+
+    The law at the step's end is ``V_i = ctrl0_i - k_A,i a_i+ + V_L,i`` (``a+ = W (qvel + G
+    V_L)``, ``V_L,i = -S_i qvel`` for a held channel: what its law would ask). The pattern holds
+    when every free channel's ``V_i`` lies in +-v_max and every channel held at ``s v_max`` has
+    ``s V_i >= v_max``: backward Euler in the clipped law ``V = clip(law)``. For one channel
+    exactly one pattern holds (``V_i`` falls as the voltage that acts rises), so a channel no
+    longer chatters between the limit and the law: decided at the step's start, a held channel
+    overshot over its step and came back held at the other limit, a relay at the step's rate
+    whose trace moved with every halving of the step (docs/saturation.md). A free channel that
+    ends beyond the limit gets held (``new`` = the limit's sign), a held one that ends inside
+    it, or beyond the other limit, is freed (``new`` = 0)."""
+    p = len(pattern)
+    _free_l_part(qvel, pattern, s_full, gain, kl_full, v_l)
     worst, new = -1, 0
     excess = 0.0
     for i in range(p):
-        a_end = 0.0
-        vl_i = v_l[i]
-        if pattern[i] != 0:
-            vl_i = 0.0
-            for j in range(nv):
-                vl_i -= s_full[i, j] * qvel[j]
-        for j in range(nv):
-            dv = 0.0
-            for k in range(p):
-                dv += gain[j, k] * v_l[k]
-            a_end += tendon_w[i, j] * (qvel[j] + dv)
+        a_end, vl_i = _end_parts(i, qvel, pattern, s_full, gain, tendon_w, v_l)
         volt = ctrl0[i] - k_A[i] * a_end + vl_i
         if pattern[i] == 0:
             e = abs(volt) - v_max
@@ -238,6 +257,58 @@ def plain_check(qvel, ctrl0, pattern, s_full, gain, kl_full, tendon_w, k_A, v_ma
             to = 0
         if e > excess:
             worst, new, excess = i, to, e
+    return worst, new
+
+
+@_inline
+def _ap_region(v_a, v_l, v_max):
+    """A-priority clipping's law ``V = clip(V_A) + clip(V_L, +-(v_max - |clip(V_A)|))`` at the
+    A and L parts ``v_a``, ``v_l``: ``(state, V)`` with the state the channel takes a step in
+    (backward Euler): 0 the sum (inside the budget), +-1 held at +-v_max (the A part alone
+    beyond it, or the L part beyond the budget on the A part's side), +-2 the L part beyond the
+    budget against the A part, ``V = 2 V_A + sign(V_L) v_max``: the A part doubled plus a held
+    voltage."""
+    if v_a >= v_max:
+        return 1, v_max
+    if v_a <= -v_max:
+        return -1, -v_max
+    budget = v_max - abs(v_a)
+    if abs(v_l) <= budget:
+        return 0, v_a + v_l
+    sig = 1 if v_l > 0.0 else -1
+    if v_a == 0.0 or (v_a > 0.0) == (sig > 0):
+        return sig, sig * v_max
+    return 2 * sig, 2.0 * v_a + sig * v_max
+
+
+@_compile
+def ap_check(qvel, pattern, s_full, gain, kl_full, tendon_w, k_A, v_max, v_l):
+    """:func:`plain_check` for A-priority clipping: after one ``mj_step`` taken with the
+    channels' ``pattern`` (0 the sum, free; +-1 held at +-v_max; +-2 the A part doubled, free,
+    with +-v_max held on top: :func:`_ap_region`), the backward-Euler L part of the free
+    channels into ``v_l`` (0 on the others), and the channel whose state the law at the step's
+    end (its A part ``-k_A a+``, its L part ``V_L``, ``-S_i qvel`` where it is not free) puts
+    in another state, the one whose voltage then differs most. Returns ``(i, new)``,
+    ``(-1, 0)`` when every channel's state holds."""
+    p = len(pattern)
+    _free_l_part(qvel, pattern, s_full, gain, kl_full, v_l)
+    worst, new = -1, 0
+    excess = 0.0
+    for i in range(p):
+        a_end, vl_i = _end_parts(i, qvel, pattern, s_full, gain, tendon_w, v_l)
+        v_a = -k_A[i] * a_end
+        state, law = _ap_region(v_a, vl_i, v_max)
+        if state == pattern[i]:
+            continue
+        if pattern[i] == 0:
+            acting = v_a + vl_i
+        elif abs(pattern[i]) == 1:
+            acting = pattern[i] * v_max
+        else:
+            acting = 2.0 * v_a + (pattern[i] // 2) * v_max
+        e = abs(acting - law)
+        if e >= excess:
+            worst, new, excess = i, state, e
     return worst, new
 
 
@@ -350,7 +421,7 @@ def a_priority_bounds(force, pz, v_max, lo, hi):
 def step_range(m_addr, d_addr, n0, n1, external, prescribed, th_d, th_d1, th_d2, arm, hub_q,
                hub_dof, hub_act, qpos, qvel, ctrl, qfrc, force, qacc, log_qpos, log_qvel,
                log_force, log_vl, log_qacc, s_full, gain, h_gain, dof_q, pz, v_max, dissip,
-               tendon_w, use_l, log, hub_dfdv, kl_full, k_A, flim, pattern):
+               tendon_w, use_l, log, hub_dfdv, kl_full, k_A, flim, pattern, bias, bias0):
     """Steps ``n0 .. n1-1`` of a run (the arguments after ``n1``:
     :func:`flexsim.run.mujoco_run.kernel_args`; those from ``prescribed`` to ``qfrc`` are
     :func:`set_reference`'s). ``external``: the caller has set the step's reference and
@@ -358,15 +429,18 @@ def step_range(m_addr, d_addr, n0, n1, external, prescribed, th_d, th_d1, th_d2,
     interval is +-v_max; 1 it is the dissipative law's at the step's start (``tendon_w``: the A
     signal's coefficients, :func:`dissipative_bounds`) and at its end, the correction being
     :func:`dissipative_step` (``kl_full``: ``K_L L`` on qvel, ``k_A``: the A gains), so the
-    logged ``V_i a_i <= 0`` and the step's work is <= 0; 2 it is A-priority clipping's, from the
-    A part the step applied (:func:`a_priority_bounds`).
-    Plain clipping (``dissip`` 0, a law with gains, not ``external``) takes each step with the
-    channels' ``pattern`` (p,), carried from step to step: free (0: the PZT actuator's force
-    limit off, ``flim`` = the model's ``actuator_forcelimited``, so its A part is implicit
-    whatever its voltage at the step's start) or held at ``+-v_max`` (+-1: the force limit on,
-    ``ctrl`` = +-:data:`HOLD_CTRL`); where the step's end contradicts the pattern
-    (:func:`plain_check`) that channel's pattern changes and the step is taken again, at most
-    ``2 p + 1`` times.
+    logged ``V_i a_i <= 0`` and the step's work is <= 0; 2 A-priority clipping.
+    Plain and A-priority clipping (``dissip`` 0 or 2, a law with gains, not ``external``) take
+    each step with the channels' ``pattern`` (p,), carried from step to step: free (0: the PZT
+    actuator's force limit off, ``flim`` = the model's ``actuator_forcelimited``, so its A part
+    is implicit whatever its voltage at the step's start, and its L part the backward-Euler
+    correction), held at ``+-v_max`` (+-1: the force limit on, ``ctrl`` = +-:data:`HOLD_CTRL`)
+    or, A-priority only, its A part doubled with +-v_max held on top (+-2: ``bias`` = the
+    model's ``actuator_biasprm``, whose velocity terms ``bias0`` are doubled for the step;
+    :func:`_ap_region`); where the step's end contradicts the pattern (:func:`plain_check`,
+    :func:`ap_check`) that channel's pattern changes and the step is taken again, at most
+    ``2 p + 1`` times. (Outside these, A-priority clipping's interval comes from the A part the
+    step applied: :func:`a_priority_bounds`.)
     ``hub_dfdv``: d(hub actuator force)/d(hub rate) that the integrator treats implicitly
     (``-kv``; 0 where it does not): the logged hub force is the one the step applied,
     ``actuator_force + hub_dfdv (v+ - v)`` (``actuator_force`` is evaluated at the step's start,
@@ -388,9 +462,6 @@ def step_range(m_addr, d_addr, n0, n1, external, prescribed, th_d, th_d1, th_d2,
         gains = gains or k_A[i] != 0.0
     patterned = patterned and gains
     plain = patterned and dissip == CLIP_NONE
-    # the pattern of A-priority clipping is its A part's (the L part clips into what is left)
-    chk_s = s_full if plain else np.zeros_like(s_full)
-    chk_kl = kl_full if plain else np.zeros_like(kl_full)
     for n in range(n0, n1):
         if not external:
             set_reference(n, prescribed, th_d, th_d1, th_d2, arm, hub_q, hub_dof, hub_act, qpos,
@@ -408,11 +479,22 @@ def step_range(m_addr, d_addr, n0, n1, external, prescribed, th_d, th_d1, th_d2,
                 held_ctrl[i] = ctrl[pz[i]]
             for attempt in range(2 * p + 2):
                 for i in range(p):
-                    flim[pz[i]] = 0 if pattern[i] == 0 else 1
-                    ctrl[pz[i]] = held_ctrl[i] if pattern[i] == 0 else pattern[i] * HOLD_CTRL
+                    st_i = pattern[i]
+                    flim[pz[i]] = 1 if st_i == 1 or st_i == -1 else 0
+                    bias[pz[i], 2] = 2.0 * bias0[i] if st_i == 2 or st_i == -2 else bias0[i]
+                    if st_i == 0:
+                        ctrl[pz[i]] = held_ctrl[i]
+                    elif st_i == 1 or st_i == -1:
+                        ctrl[pz[i]] = st_i * HOLD_CTRL
+                    else:     # A-priority: the A part doubled, +-v_max held on top
+                        ctrl[pz[i]] = held_ctrl[i] + (st_i // 2) * v_max
                 _mj_step(m_addr, d_addr)
-                k, new = plain_check(qvel, held_ctrl, pattern, chk_s, gain, chk_kl, tendon_w,
-                                     k_A, v_max, v_l)
+                if plain:
+                    k, new = plain_check(qvel, held_ctrl, pattern, s_full, gain, kl_full,
+                                         tendon_w, k_A, v_max, v_l)
+                else:
+                    k, new = ap_check(qvel, pattern, s_full, gain, kl_full, tendon_w, k_A,
+                                      v_max, v_l)
                 if k < 0 or attempt == 2 * p + 1:
                     break
                 pattern[k] = new
@@ -424,7 +506,7 @@ def step_range(m_addr, d_addr, n0, n1, external, prescribed, th_d, th_d1, th_d2,
                 resteps += 1
         else:
             _mj_step(m_addr, d_addr)
-        if dissip == CLIP_A_PRIORITY:
+        if dissip == CLIP_A_PRIORITY and not patterned:
             a_priority_bounds(force, pz, v_max, lo, hi)
         if log:
             log_force[n, :] = force
@@ -435,11 +517,12 @@ def step_range(m_addr, d_addr, n0, n1, external, prescribed, th_d, th_d1, th_d2,
                              lo, hi, v_l)
             if log:
                 log_vl[n, :] = v_l[:p]
-        elif plain:
+        elif patterned:
             if use_l:
                 add_correction(qvel, qpos, gain, h_gain, dof_q, v_l[:p])
             for i in range(p):
                 ctrl[pz[i]] = held_ctrl[i]
+                bias[pz[i], 2] = bias0[i]
                 # logged: the law at the step's start, clipped (the amplifier's output there)
                 total = force[pz[i]] + v_l[i]
                 v_l[i] = min(max(total, -v_max), v_max) - force[pz[i]]
@@ -448,13 +531,6 @@ def step_range(m_addr, d_addr, n0, n1, external, prescribed, th_d, th_d1, th_d2,
         elif use_l:
             l_correction(qvel, qpos, force, pz, s_full, gain, h_gain, dof_q, lo, hi, v_max, v_l)
             if log:
-                log_vl[n, :] = v_l[:p]
-        if patterned and not plain:   # A-priority: the controls back; a free channel's
-            for i in range(p):        # unclamped start force logged clipped
-                ctrl[pz[i]] = held_ctrl[i]
-                if not use_l:
-                    v_l[i] = min(max(force[pz[i]], -v_max), v_max) - force[pz[i]]
-            if log and not use_l:
                 log_vl[n, :] = v_l[:p]
         if prescribed and log:
             log_qacc[n] = qacc[hub_dof]
@@ -620,6 +696,8 @@ def fe_steps(n0, n1, n_last, prescribed, dissip, hooked, every, x, st, X, V, AS,
     st_save = np.zeros(4)
     held_excess = np.zeros(max(p, 1))   # plain clip: how far a freed channel's held step missed
     a_end_d = np.zeros(max(p, 1))       # dissip: an a_held channel's A demand at the step's end
+    ap_ovr = np.zeros(max(p, 1), np.int64)   # A-priority: the region the step's end asked for
+    ap_cur = np.zeros(max(p, 1), np.int64)   # A-priority: the region the step is taken in
     aa = 0.0   # prescribed: a . a
     for i in range(m):
         aa += rrow[i] * rrow[i]
@@ -635,6 +713,7 @@ def fe_steps(n0, n1, n_last, prescribed, dissip, hooked, every, x, st, X, V, AS,
         hold_p = 0   # plain clip: free channels whose voltage at the step's end was beyond
         hold_n = 0   # +v_max (hold_p) or -v_max (hold_n): the step again, held there
         freed = 0    # plain clip: held channels whose law at the step's end was back inside
+        ap_set = 0   # A-priority: channels whose region the step's end set (ap_ovr)
         fixed = 0    # plain clip: channels that contradicted both (held; changed no more)
         if sig_next:   # the end check's signals of the state this step starts from
             for i in range(sig.size):
@@ -666,6 +745,25 @@ def fe_steps(n0, n1, n_last, prescribed, dissip, hooked, every, x, st, X, V, AS,
                     volt[i] = V[n, i]
                     vs[i] = volt[i]
                     mask |= 1 << i
+                elif dissip == CLIP_A_PRIORITY:
+                    # the region of the law at the step's start, or the one the step's end
+                    # asked for (_ap_region: backward Euler, as the MuJoCo step's ap_check)
+                    v_a0 = -k_A[i] * a_i
+                    st_i, law0 = _ap_region(v_a0, -k_L[i] * l_i, v_max)
+                    if (ap_set >> i) & 1:
+                        st_i = ap_ovr[i]
+                    ap_cur[i] = st_i
+                    if st_i == 0:              # the sum, in the damping matrix
+                        volt[i] = min(max(v_a0 - k_L[i] * l_i, -v_max), v_max)
+                        vs[i] = 0.0
+                        mask |= 1 << i
+                    elif st_i == 1 or st_i == -1:
+                        volt[i] = st_i * v_max
+                        vs[i] = volt[i]
+                    else:                      # the A part doubled, +-v_max held on top
+                        vs[i] = (st_i // 2) * v_max
+                        volt[i] = min(max(2.0 * v_a0 + vs[i], -v_max), v_max)
+                        mask |= (1 << i) | (1 << (i + p)) | (1 << (i + 2 * p))
                 else:
                     kl_i = 0.0 if (a_only >> i) & 1 else k_L[i]
                     d = -kl_i * l_i - k_A[i] * a_i
@@ -675,12 +773,6 @@ def fe_steps(n0, n1, n_last, prescribed, dissip, hooked, every, x, st, X, V, AS,
                     elif (hold_p >> i) & 1 or (hold_n >> i) & 1:
                         volt[i] = v_max if (hold_p >> i) & 1 else -v_max
                         vs[i] = volt[i]
-                    elif (freed >> i) & 1 and dissip == CLIP_A_PRIORITY:
-                        # its A part freed from the limit: on it alone (no budget left for
-                        # the L part at the step's start), logged clipped
-                        volt[i] = min(max(-k_A[i] * a_i, -v_max), v_max)
-                        vs[i] = 0.0
-                        mask |= (1 << i) | (1 << (i + p))
                     elif (freed >> i) & 1:   # the law from the start, logged clipped
                         volt[i] = min(max(d, lo), hi)
                         vs[i] = 0.0
@@ -829,6 +921,39 @@ def fe_steps(n0, n1, n_last, prescribed, dissip, hooked, every, x, st, X, V, AS,
                 _sweep(y, GE1, k, eta1, s1, 0, m, rows)
             if hooked or (dissip != CLIP_DISSIPATIVE and not end_clip):
                 break
+            worst = -1
+            excess = 0.0
+            if dissip != CLIP_DISSIPATIVE:   # the end's signals (the next step's start's)
+                for i in range(sig_e.size):
+                    sig_e[i] = 0.0
+                _sweep(sig_e, blT, 0, y[nq:], 1.0, 0, m, sig_e.size)
+                sig_next = True
+            if dissip == CLIP_A_PRIORITY:
+                # each channel's region of the law at the step's end (_ap_region): where it is
+                # not the one the step was taken in, the step again in the one it asks for
+                # (the channel whose voltage differs most first)
+                to_st = 0
+                for i in range(p):
+                    v_ae = -k_A[i] * sig_e[i]
+                    v_le = -k_L[i] * sig_e[p + i]
+                    st_e, law_e = _ap_region(v_ae, v_le, v_max)
+                    cur = ap_cur[i]
+                    if st_e == cur:
+                        continue
+                    if cur == 0:
+                        acting = v_ae + v_le
+                    elif cur == 1 or cur == -1:
+                        acting = cur * v_max
+                    else:
+                        acting = 2.0 * v_ae + (cur // 2) * v_max
+                    e = abs(acting - law_e)
+                    if e >= excess:
+                        worst, excess, to_st = i, e, st_e
+                if worst < 0:
+                    break
+                ap_set |= 1 << worst
+                ap_ovr[worst] = to_st
+                continue
             if dissip != CLIP_DISSIPATIVE:
                 # The channels' pattern checked at the step's end (backward Euler in the clipped
                 # law, as the MuJoCo step: plain_check): a free channel whose law there is
@@ -838,26 +963,13 @@ def fe_steps(n0, n1, n_last, prescribed, dissip, hooked, every, x, st, X, V, AS,
                 # one step to the next (a relay at the step's rate). A channel that contradicts
                 # both (the law crosses the limit within the step) takes the one it contradicts
                 # less. The worst first.
-                # A-priority clipping: the same for its A part alone (the L part then clips
-                # into what the A part leaves, at the step's start).
-                for i in range(sig_e.size):
-                    sig_e[i] = 0.0
-                _sweep(sig_e, blT, 0, y[nq:], 1.0, 0, m, sig_e.size)
-                sig_next = True
-                worst = -1
-                excess = 0.0
                 to = 0.0
                 at_worst = False
                 for i in range(p):
                     if (fixed >> i) & 1:
                         continue
-                    if dissip == CLIP_NONE:
-                        d_e = -k_L[i] * sig_e[p + i] - k_A[i] * sig_e[i]
-                        at_limit = not (mask >> i) & 1
-                    else:
-                        d_e = -k_A[i] * sig_e[i]
-                        at_limit = ((hold_p | hold_n) >> i) & 1 == 1 or (
-                            not (freed >> i) & 1 and abs(k_A[i] * sig[i]) >= v_max)
+                    d_e = -k_L[i] * sig_e[p + i] - k_A[i] * sig_e[i]
+                    at_limit = not (mask >> i) & 1
                     if at_limit:
                         e = v_max - (d_e if volt[i] > 0.0 else -d_e)
                     else:

@@ -36,8 +36,10 @@ the damping matrix; one that contradicts both (its demand crosses the limit with
 takes the pattern whose end misses by less. Decided on the start's demand alone, a channel near
 the limit alternated between the limit and the law from one step to the next, a relay at the
 step's rate whose trace moved with every halving of the step (docs/saturation.md). A-priority
-clipping checks its A part so (a channel freed from the limit takes that step on its A part
-alone); its L part clips into what the A part leaves at the step's start. The end check's
+clipping takes each channel's step in the region its law asks for at the step's end, as on the
+MuJoCo step: the sum in the damping matrix, held at the limit, or its A part doubled (its L gain
+out) in the damping matrix with the limit held on top (``V = 2 V_A +- V_max``, where the L part
+is beyond the budget against the A part). The end check's
 patch signals are the next step's start signals. The dissipative law takes a channel whose
 composite demand at the step's start would put energy in, or is beyond +-V_max, on its A part
 alone (its L gain out of the damping matrix: ``V a = -k_A a^2 <= 0`` all through the step), as
@@ -294,8 +296,10 @@ class _Patterns:
         # bits 0..p-1: the channel is in the damping matrix; for the dissipative law and
         # A-priority clipping, bits p..2p-1: on its A part alone (their end-of-step checks,
         # :func:`_kernels.fe_steps`)
-        two = _jit.clip_mode(law) in (_jit.CLIP_DISSIPATIVE, _jit.CLIP_A_PRIORITY)
-        self.slot = np.full(1 << (2 * p if two else p), -1, dtype=np.int64)
+        # A-priority also bits 2p..3p-1: its A gain doubled (with bit p + i: _kernels._ap_region)
+        mode = _jit.clip_mode(law)
+        groups = 3 if mode == _jit.CLIP_A_PRIORITY else 2 if mode == _jit.CLIP_DISSIPATIVE else 1
+        self.slot = np.full(1 << (groups * p), -1, dtype=np.int64)
         self.slots: dict[int, int] = {}
         self._stack: list[tuple] = []
         self._arrays = None
@@ -312,9 +316,12 @@ class _Patterns:
         p = md.b.shape[0]
         active = np.array([(mask >> i) & 1 == 1 for i in range(p)], bool)
         a_only = np.array([(mask >> (i + p)) & 1 == 1 for i in range(p)], bool)
+        doubled = np.array([(mask >> (i + 2 * p)) & 1 == 1 for i in range(p)], bool)
         law = self.law
         if a_only.any():   # those channels' L gains out of the damping matrix
             law = replace(law, k_L=np.where(a_only, 0.0, np.asarray(law.k_L, float)))
+        if doubled.any():  # A-priority's third state: the A gain doubled
+            law = replace(law, k_A=np.where(doubled, 2.0, 1.0) * np.asarray(law.k_A, float))
         Cq = damping_matrix(md, self.cfg, law, active, self.prescribed)
         phi, ga, g1 = discretise(self.Mq, Cq, self.Kq, self.h)
         ge1 = g1[:, :m] @ md.ms

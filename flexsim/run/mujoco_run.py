@@ -30,8 +30,10 @@ Per step (``sim.timestep_s``, the chain's integrator, ``implicitfast`` by defaul
   with its pattern changed. For one channel exactly one pattern passes. The logged voltage is
   the law at the step's start, ``V_A + V_L``, clipped. (Decided at the step's start, a channel
   near the limit alternated between the limit and the law from one step to the next, a relay at
-  the step's rate: docs/saturation.md.) A-priority clipping keeps the start's clip of the sum,
-  its interval coming from the A part the force limit applied.
+  the step's rate: docs/saturation.md.) A-priority clipping is backward Euler in its law too
+  (:func:`flexsim.run._kernels.ap_check`): a channel takes each step as the sum, held at the
+  limit, or with its A part doubled and the limit held on top (the L part beyond the budget
+  against the A part: ``V = 2 V_A +- V_max``), whichever the law asks for at the step's end.
 - The dissipative law is made exact for the discrete step instead
   (:func:`flexsim.run._kernels.dissipative_step`): the voltage that acts over a step is
   ``-k_A a+ + u`` (the A part implicit, at the step's end), and the correction ``u`` is chosen
@@ -389,7 +391,7 @@ def kernel_args(data, sig, ex, l_part: "LPart", prescribed: bool, reference, log
             l_part.s_full, l_part.gain, l_part.h_gain, l_part.dof_q, l_part.pz, l_part.v_max,
             l_part.clip_mode, l_part.tendon_w, bool(use_l), bool(log),
             float(ex.get("hub_dfdv", 0.0)), l_part.kl_full, l_part.k_A, l_part.flim,
-            l_part.pattern)
+            l_part.pattern, l_part.bias, l_part.bias0)
 
 
 def omega_max(model) -> float:
@@ -652,6 +654,9 @@ class LPart:
             pattern = ex["pattern"] = np.zeros(p, np.int64)
         self.pattern = pattern
         self.flim = model.actuator_forcelimited
+        # and the A parts' velocity terms, which A-priority clipping doubles in one state
+        self.bias = model.actuator_biasprm
+        self.bias0 = model.actuator_biasprm[self.pz, 2].copy()
         self._solve_s()
 
     def _solve_s(self) -> None:
