@@ -639,6 +639,61 @@ def _patch_signals(b, l, v, off, i):
 
 
 @_compile
+def _ap_start(i, a_i, l_i, k_A, k_L, v_max, asked, ap_ovr, ap_cur, volt, vs):
+    """A-priority clipping's channel i at the FE step's start (:func:`fe_steps`): the region
+    of its law there (:func:`_ap_region`), or ``ap_ovr[i]`` where the step's end ``asked`` for
+    it, into ``ap_cur[i]``; its logged voltage and held voltage into ``volt[i]``, ``vs[i]``.
+    Returns its pattern bits: ``1 << i`` the sum in the damping matrix, with ``p + i`` (L gain
+    out) and ``2 p + i`` (A gain doubled) the A part doubled, +-v_max held on top; none held."""
+    p = len(k_A)
+    v_a0 = -k_A[i] * a_i
+    v_l0 = -k_L[i] * l_i
+    st_i = ap_ovr[i] if asked else _ap_region(v_a0, v_l0, v_max)[0]
+    ap_cur[i] = st_i
+    if st_i == 0:
+        volt[i] = min(max(v_a0 + v_l0, -v_max), v_max)
+        vs[i] = 0.0
+        return 1 << i
+    if st_i == 1 or st_i == -1:
+        volt[i] = st_i * v_max
+        vs[i] = volt[i]
+        return 0
+    vs[i] = (st_i // 2) * v_max
+    volt[i] = min(max(2.0 * v_a0 + vs[i], -v_max), v_max)
+    return (1 << i) | (1 << (i + p)) | (1 << (i + 2 * p))
+
+
+@_compile
+def _ap_worst(sig_e, k_A, k_L, v_max, ap_cur, ap_ovr):
+    """A-priority clipping at the FE step's end (:func:`fe_steps`): the channel whose law there
+    (A and L signals ``sig_e``) asks for another region than ``ap_cur``, the one whose voltage
+    then differs most, with that region written into ``ap_ovr``; -1 when none."""
+    p = len(k_A)
+    worst = -1
+    excess = 0.0
+    to_st = 0
+    for i in range(p):
+        v_ae = -k_A[i] * sig_e[i]
+        v_le = -k_L[i] * sig_e[p + i]
+        st_e, law_e = _ap_region(v_ae, v_le, v_max)
+        cur = ap_cur[i]
+        if st_e == cur:
+            continue
+        if cur == 0:
+            acting = v_ae + v_le
+        elif cur == 1 or cur == -1:
+            acting = cur * v_max
+        else:
+            acting = 2.0 * v_ae + (cur // 2) * v_max
+        e = abs(acting - law_e)
+        if e >= excess:
+            worst, excess, to_st = i, e, st_e
+    if worst >= 0:
+        ap_ovr[worst] = to_st
+    return worst
+
+
+@_compile
 def fe_steps(n0, n1, n_last, prescribed, dissip, hooked, every, x, st, X, V, AS, LS, S, th_d,
              th_d1, th_d2, kp, kv, b, l, blT, k_L, k_A, v_max, c, msT, tip, a_hub, kdiag, length,
              J, rrow, rk, rsat, slot, BIG, GE1, RC, NNORM):
@@ -747,23 +802,9 @@ def fe_steps(n0, n1, n_last, prescribed, dissip, hooked, every, x, st, X, V, AS,
                     mask |= 1 << i
                 elif dissip == CLIP_A_PRIORITY:
                     # the region of the law at the step's start, or the one the step's end
-                    # asked for (_ap_region: backward Euler, as the MuJoCo step's ap_check)
-                    v_a0 = -k_A[i] * a_i
-                    st_i, law0 = _ap_region(v_a0, -k_L[i] * l_i, v_max)
-                    if (ap_set >> i) & 1:
-                        st_i = ap_ovr[i]
-                    ap_cur[i] = st_i
-                    if st_i == 0:              # the sum, in the damping matrix
-                        volt[i] = min(max(v_a0 - k_L[i] * l_i, -v_max), v_max)
-                        vs[i] = 0.0
-                        mask |= 1 << i
-                    elif st_i == 1 or st_i == -1:
-                        volt[i] = st_i * v_max
-                        vs[i] = volt[i]
-                    else:                      # the A part doubled, +-v_max held on top
-                        vs[i] = (st_i // 2) * v_max
-                        volt[i] = min(max(2.0 * v_a0 + vs[i], -v_max), v_max)
-                        mask |= (1 << i) | (1 << (i + p)) | (1 << (i + 2 * p))
+                    # asked for (backward Euler, as the MuJoCo step's ap_check)
+                    mask |= _ap_start(i, a_i, l_i, k_A, k_L, v_max, (ap_set >> i) & 1, ap_ovr,
+                                      ap_cur, volt, vs)
                 else:
                     kl_i = 0.0 if (a_only >> i) & 1 else k_L[i]
                     d = -kl_i * l_i - k_A[i] * a_i
@@ -929,30 +970,12 @@ def fe_steps(n0, n1, n_last, prescribed, dissip, hooked, every, x, st, X, V, AS,
                 _sweep(sig_e, blT, 0, y[nq:], 1.0, 0, m, sig_e.size)
                 sig_next = True
             if dissip == CLIP_A_PRIORITY:
-                # each channel's region of the law at the step's end (_ap_region): where it is
-                # not the one the step was taken in, the step again in the one it asks for
-                # (the channel whose voltage differs most first)
-                to_st = 0
-                for i in range(p):
-                    v_ae = -k_A[i] * sig_e[i]
-                    v_le = -k_L[i] * sig_e[p + i]
-                    st_e, law_e = _ap_region(v_ae, v_le, v_max)
-                    cur = ap_cur[i]
-                    if st_e == cur:
-                        continue
-                    if cur == 0:
-                        acting = v_ae + v_le
-                    elif cur == 1 or cur == -1:
-                        acting = cur * v_max
-                    else:
-                        acting = 2.0 * v_ae + (cur // 2) * v_max
-                    e = abs(acting - law_e)
-                    if e >= excess:
-                        worst, excess, to_st = i, e, st_e
+                # each channel's region of the law at the step's end: where it is not the one
+                # the step was taken in, the step again in the one it asks for
+                worst = _ap_worst(sig_e, k_A, k_L, v_max, ap_cur, ap_ovr)
                 if worst < 0:
                     break
                 ap_set |= 1 << worst
-                ap_ovr[worst] = to_st
                 continue
             if dissip != CLIP_DISSIPATIVE:
                 # The channels' pattern checked at the step's end (backward Euler in the clipped
