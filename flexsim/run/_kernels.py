@@ -638,6 +638,40 @@ def _patch_signals(b, l, v, off, i):
     return a, s
 
 
+def _slot_hash(mask, size):
+    """The home position of ``mask`` in a table of ``size`` (a power of two) entries: shifts and
+    exclusive ors only, so the same in the compiled and the interpreted step."""
+    return (mask ^ (mask >> 11) ^ (mask >> 23) ^ (mask >> 37)) & (size - 1)
+
+
+_slot_hash_jit = _inline(_slot_hash)
+
+
+@_inline
+def slot_of(slot, mask):
+    """The index of pattern ``mask`` in the FE run's stacked matrices, -1 if it has none yet:
+    ``slot`` (2, size) an open-addressing hash table (keys, values; key -1 empty)."""
+    size = slot.shape[1]
+    h = _slot_hash_jit(mask, size)
+    while True:
+        key = slot[0, h]
+        if key == mask:
+            return slot[1, h]
+        if key == -1:
+            return -1
+        h = (h + 1) & (size - 1)
+
+
+def slot_insert(slot, mask: int, value: int) -> None:
+    """Put ``mask -> value`` into the hash table ``slot`` of :func:`slot_of` (Python side)."""
+    size = slot.shape[1]
+    h = _slot_hash(mask, size)
+    while slot[0, h] != -1 and slot[0, h] != mask:
+        h = (h + 1) & (size - 1)
+    slot[0, h] = mask
+    slot[1, h] = value
+
+
 @_compile
 def _ap_start(i, a_i, l_i, k_A, k_L, v_max, asked, ap_ovr, ap_cur, volt, vs):
     """A-priority clipping's channel i at the FE step's start (:func:`fe_steps`): the region
@@ -706,7 +740,7 @@ def fe_steps(n0, n1, n_last, prescribed, dissip, hooked, every, x, st, X, V, AS,
     ``S_*`` (:mod:`flexsim.run.simulate` defines them; ``kv`` the hub's rate gain, ``c`` the
     PZT moment per volt), and ``X[n // every] = x`` where
     ``every`` divides n (``every`` = 1: the whole modal state). Per saturation pattern k
-    (``slot[mask]``, mask bit i set where channel i is unsaturated) the step's matrices, stored
+    (``slot_of(slot, mask)``, mask bit i set where channel i is unsaturated) the step's matrices, stored
     transposed (``[k, j, i]`` = row i, column j) with the rows padded by zeros to a multiple of
     :data:`ROW_PAD`: ``BIG[k]`` (2 + 2 nq + m + p columns) the exact step's, applied to
     ``[h0, h1, x, theta'^2 eta, held voltages]``: the hub forcing's two columns (first-order
@@ -840,7 +874,7 @@ def fe_steps(n0, n1, n_last, prescribed, dissip, hooked, every, x, st, X, V, AS,
                         volt[i] = min(max(d, lo), hi)
                         vs[i] = volt[i]
                 held = held or vs[i] != 0.0
-            k = slot[mask]
+            k = slot_of(slot, mask)
             if k < 0:
                 for j in range(4):
                     st[j] = st_save[j]

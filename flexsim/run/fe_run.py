@@ -297,9 +297,9 @@ class _Patterns:
         # A-priority clipping, bits p..2p-1: on its A part alone (their end-of-step checks,
         # :func:`_kernels.fe_steps`)
         # A-priority also bits 2p..3p-1: its A gain doubled (with bit p + i: _kernels._ap_region)
-        mode = _jit.clip_mode(law)
-        groups = 3 if mode == _jit.CLIP_A_PRIORITY else 2 if mode == _jit.CLIP_DISSIPATIVE else 1
-        self.slot = np.full(1 << (groups * p), -1, dtype=np.int64)
+        # The masks seen are few: they are looked up in a small hash table
+        # (_kernels.slot_of), not in one indexed by every mask (2^(3p) entries).
+        self.slot = np.full((2, 16), -1, dtype=np.int64)
         self.slots: dict[int, int] = {}
         self._stack: list[tuple] = []
         self._arrays = None
@@ -307,8 +307,13 @@ class _Patterns:
 
     def add(self, mask: int) -> None:
         self._stack.append(_cached(self.key + (mask,), lambda: self._matrices(mask)))
-        self.slot[mask] = len(self._stack) - 1
         self.slots[mask] = len(self._stack) - 1
+        if 4 * len(self.slots) > self.slot.shape[1]:   # at most a quarter full
+            self.slot = np.full((2, 4 * self.slot.shape[1]), -1, dtype=np.int64)
+            for key, value in self.slots.items():
+                _jit.slot_insert(self.slot, key, value)
+        else:
+            _jit.slot_insert(self.slot, mask, self.slots[mask])
         self._arrays = None
 
     def _matrices(self, mask: int) -> tuple:
