@@ -737,32 +737,31 @@ def fe_steps(n0, n1, n_last, prescribed, dissip, hooked, every, x, st, X, V, AS,
     ``x`` (2 nq,) the state, advanced in place; ``st`` = [theta'' (pd), theta'_(n-1),
     nl_hub_(n-1), has_previous] carried between calls. The logs of state n: ``V[n]`` the
     voltages, ``AS[n]``, ``LS[n]`` the A and L signals (p,), ``S[:, n]`` the series named by
-    ``S_*`` (:mod:`flexsim.run.simulate` defines them; ``kv`` the hub's rate gain, ``c`` the
-    PZT moment per volt), and ``X[n // every] = x`` where
-    ``every`` divides n (``every`` = 1: the whole modal state). Per saturation pattern k
-    (``slot_of(slot, mask)``, mask bit i set where channel i is unsaturated) the step's matrices, stored
-    transposed (``[k, j, i]`` = row i, column j) with the rows padded by zeros to a multiple of
-    :data:`ROW_PAD`: ``BIG[k]`` (2 + 2 nq + m + p columns) the exact step's, applied to
-    ``[h0, h1, x, theta'^2 eta, held voltages]``: the hub forcing's two columns (first-order
-    hold), ``Phi``, the rotating-frame forcing Ms eta at the step's start through Gamma_a, and
-    the held saturated voltages; ``GE1[k]`` (m columns) the rotating-frame forcing at the
-    step's end through Gamma_1; ``msT`` = Ms^T as (1, m, rows), ``RC[k]`` the hub row's damping
-    (``rrow @ Cq``; ``rrow``: the hub row of Mq^-1 in "pd" mode, the coupling ``a`` in the
-    prescribed mode, with ``rk = rrow @ Kq``, ``rsat = rrow[:m] @ c b^T``), ``NNORM[k]`` the
-    2-norm of Gamma_1[:m, :m] Ms; ``b``, ``l`` (p, m) the A and L signals' rows, ``blT``
-    [b; l]^T as (1, m, rows); ``a_hub`` the coupling ``a``, ``kdiag`` diag(K). Columns whose
-    input is exactly zero (theta' = 0, no channel held) are skipped: adding their zeros would
-    not change a bit. ``hooked``: the voltages ``V[n]`` were set by the caller (all channels
-    held). ``dissip``: the clip mode, 0 +-v_max (each channel's pattern checked at the step's
-    end both ways), 1 the dissipative law (its half of the interval at the step's start, a
-    channel outside it on its A part alone, pattern bit ``p + i``; and its end-of-step check: a
-    failing channel takes the step on its A part alone, one whose A part alone ends beyond
-    v_max held at the limit, a held one at 0 V), 2 A-priority clipping (the interval the A
-    part, clipped alone, leaves; its A part's pattern checked at the step's end, a channel
-    freed from the limit on its A part alone). Returns ``(n, code, mask)``: ``code``
-    FE_CHUNK_END (``n = n1``), FE_DONE (``n = n_last`` logged), FE_NEW_PATTERN (state n needs
-    pattern ``mask``: nothing of step n done; call again), FE_DIVERGED (state n is not finite
-    or beyond the link's length)."""
+    ``S_*`` (:mod:`flexsim.run.simulate` defines them; ``kv`` the hub's rate gain, ``c`` the PZT
+    moment per volt), and ``X[n // every] = x`` where ``every`` divides n (``every`` = 1: the
+    whole modal state). Per saturation pattern k (``slot_of(slot, mask)``, mask bit i set where
+    channel i is unsaturated) the step's matrices, stored transposed (``[k, j, i]`` = row i,
+    column j) with the rows padded by zeros to a multiple of :data:`ROW_PAD`: ``BIG[k]`` (2 + 2
+    nq + m + p columns) the exact step's, applied to ``[h0, h1, x, theta'^2 eta, held
+    voltages]``: the hub forcing's two columns (first-order hold), ``Phi``, the rotating-frame
+    forcing Ms eta at the step's start through Gamma_a, and the held saturated voltages;
+    ``GE1[k]`` (m columns) the rotating-frame forcing at the step's end through Gamma_1; ``msT``
+    = Ms^T as (1, m, rows), ``RC[k]`` the hub row's damping (``rrow @ Cq``; ``rrow``: the hub
+    row of Mq^-1 in "pd" mode, the coupling ``a`` in the prescribed mode, with ``rk = rrow @
+    Kq``, ``rsat = rrow[:m] @ c b^T``), ``NNORM[k]`` the 2-norm of Gamma_1[:m, :m] Ms; ``b``,
+    ``l`` (p, m) the A and L signals' rows, ``blT`` [b; l]^T as (1, m, rows); ``a_hub`` the
+    coupling ``a``, ``kdiag`` diag(K). Columns whose input is exactly zero (theta' = 0, no
+    channel held) are skipped: adding their zeros would not change a bit. ``hooked``: the
+    voltages ``V[n]`` were set by the caller (all channels held). ``dissip``: the clip mode, 0
+    +-v_max (each channel's pattern checked at the step's end both ways), 1 the dissipative law
+    (its half of the interval at the step's start, a channel outside it on its A part alone,
+    pattern bit ``p + i``; and its end-of-step check: a failing channel takes the step on its A
+    part alone, one whose A part alone ends beyond v_max held at the limit, a held one at 0 V),
+    2 A-priority clipping (each channel in the region of its law, :func:`_ap_region`, checked at
+    the step's end: :func:`_ap_start`, :func:`_ap_worst`; pattern bits ``p + i`` and ``2 p + i``
+    the A part doubled). Returns ``(n, code, mask)``: ``code`` FE_CHUNK_END (``n = n1``),
+    FE_DONE (``n = n_last`` logged), FE_NEW_PATTERN (state n needs pattern ``mask``: nothing of
+    step n done; call again), FE_DIVERGED (state n is not finite or beyond the link's length)."""
     p, m = b.shape
     nq = x.size // 2
     nx = 2 * nq
@@ -790,7 +789,7 @@ def fe_steps(n0, n1, n_last, prescribed, dissip, hooked, every, x, st, X, V, AS,
     aa = 0.0   # prescribed: a . a
     for i in range(m):
         aa += rrow[i] * rrow[i]
-    end_clip = False   # a law with gains under plain clipping: its pattern checked at the step's end
+    end_clip = False   # a law with gains: its pattern checked at the step's end
     for i in range(p):
         end_clip = end_clip or k_L[i] != 0.0 or k_A[i] != 0.0
     for n in range(n0, n1):
@@ -826,10 +825,6 @@ def fe_steps(n0, n1, n_last, prescribed, dissip, hooked, every, x, st, X, V, AS,
                         hi = 0.0
                     elif a_i < 0.0:
                         lo = 0.0
-                elif dissip == CLIP_A_PRIORITY:  # A-priority: the budget left by the A part, clipped alone
-                    v_a = min(max(-k_A[i] * a_i, -v_max), v_max)
-                    lo = 2.0 * max(v_a, 0.0) - v_max
-                    hi = v_max + 2.0 * min(v_a, 0.0)
                 if hooked:
                     volt[i] = V[n, i]
                     vs[i] = volt[i]
