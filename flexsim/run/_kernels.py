@@ -126,12 +126,11 @@ def add_correction(qvel, qpos, gain, h_gain, dof_q, u):
 
 
 @_compile
-def l_correction(qvel, qpos, force, pz, s_full, gain, h_gain, dof_q, lo, hi, v_max, v_l):
+def l_correction(qvel, qpos, force, pz, s_full, gain, h_gain, dof_q, lo, hi, v_l):
     """The L-type part after one ``mj_step``: ``V_L = -S qvel``; where ``V_A + V_L`` leaves its
     interval ``[lo_i, hi_i]`` (+-v_max, or A-priority clipping's budget; V_A: the PZT actuator
-    forces MuJoCo just applied, ``force[pz]``, clipped to +-v_max: a free channel's force is not
-    clamped) the sum is clipped to it; then ``qvel += G V_L`` and ``qpos += h G V_L``. Writes
-    into ``v_l`` (p,) what makes ``force[pz] + v_l`` the voltage logged, ``V_A + V_L``."""
+    forces MuJoCo just applied, ``force[pz]``) the sum is clipped to it; then ``qvel += G V_L``
+    and ``qpos += h G V_L``. Writes V_L into ``v_l`` (p,)."""
     p = len(pz)
     nv = len(qvel)
     clip = False
@@ -140,16 +139,14 @@ def l_correction(qvel, qpos, force, pz, s_full, gain, h_gain, dof_q, lo, hi, v_m
         for j in range(nv):
             acc += s_full[i, j] * qvel[j]
         v_l[i] = -acc
-        total = min(max(force[pz[i]], -v_max), v_max) - acc
+        total = force[pz[i]] - acc
         if total > hi[i] or total < lo[i]:
             clip = True
     if clip:
         for i in range(p):
-            v_a = min(max(force[pz[i]], -v_max), v_max)
+            v_a = force[pz[i]]
             v_l[i] = min(max(v_a + v_l[i], lo[i]), hi[i]) - v_a
     add_correction(qvel, qpos, gain, h_gain, dof_q, v_l)
-    for i in range(p):
-        v_l[i] += min(max(force[pz[i]], -v_max), v_max) - force[pz[i]]
 
 
 # A PZT ctrl beyond any voltage: the actuator's force limit then clamps the channel (held at the
@@ -412,7 +409,7 @@ def a_priority_bounds(force, pz, v_max, lo, hi):
     from the A part MuJoCo applied, ``V_A = force[pz]`` (already clamped to +-v_max):
     ``[2 max(V_A, 0) - v_max, v_max + 2 min(V_A, 0)]``. Writes ``lo`` and ``hi`` (p,)."""
     for i in range(len(pz)):
-        v_a = min(max(force[pz[i]], -v_max), v_max)   # a free channel's is not clamped
+        v_a = force[pz[i]]
         lo[i] = 2.0 * max(v_a, 0.0) - v_max
         hi[i] = v_max + 2.0 * min(v_a, 0.0)
 
@@ -529,7 +526,7 @@ def step_range(m_addr, d_addr, n0, n1, external, prescribed, th_d, th_d1, th_d2,
             if log:
                 log_vl[n, :] = v_l[:p]
         elif use_l:
-            l_correction(qvel, qpos, force, pz, s_full, gain, h_gain, dof_q, lo, hi, v_max, v_l)
+            l_correction(qvel, qpos, force, pz, s_full, gain, h_gain, dof_q, lo, hi, v_l)
             if log:
                 log_vl[n, :] = v_l[:p]
         if prescribed and log:
@@ -991,8 +988,6 @@ def fe_steps(n0, n1, n_last, prescribed, dissip, hooked, every, x, st, X, V, AS,
                 _sweep(y, GE1, k, eta1, s1, 0, m, rows)
             if hooked or (dissip != CLIP_DISSIPATIVE and not end_clip):
                 break
-            worst = -1
-            excess = 0.0
             if dissip != CLIP_DISSIPATIVE:   # the end's signals (the next step's start's)
                 for i in range(sig_e.size):
                     sig_e[i] = 0.0
@@ -1006,7 +1001,7 @@ def fe_steps(n0, n1, n_last, prescribed, dissip, hooked, every, x, st, X, V, AS,
                     break
                 ap_set |= 1 << worst
                 continue
-            if dissip != CLIP_DISSIPATIVE:
+            if dissip == CLIP_NONE:
                 # The channels' pattern checked at the step's end (backward Euler in the clipped
                 # law, as the MuJoCo step: plain_check): a free channel whose law there is
                 # beyond the limit takes the step again held there, a held one whose law is
@@ -1015,6 +1010,8 @@ def fe_steps(n0, n1, n_last, prescribed, dissip, hooked, every, x, st, X, V, AS,
                 # one step to the next (a relay at the step's rate). A channel that contradicts
                 # both (the law crosses the limit within the step) takes the one it contradicts
                 # less. The worst first.
+                worst = -1
+                excess = 0.0
                 to = 0.0
                 at_worst = False
                 for i in range(p):

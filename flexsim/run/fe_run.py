@@ -39,19 +39,18 @@ step's rate whose trace moved with every halving of the step (docs/saturation.md
 clipping takes each channel's step in the region its law asks for at the step's end, as on the
 MuJoCo step: the sum in the damping matrix, held at the limit, or its A part doubled (its L gain
 out) in the damping matrix with the limit held on top (``V = 2 V_A +- V_max``, where the L part
-is beyond the budget against the A part). The end check's
-patch signals are the next step's start signals. The dissipative law takes a channel whose
-composite demand at the step's start would put energy in, or is beyond +-V_max, on its A part
-alone (its L gain out of the damping matrix: ``V a = -k_A a^2 <= 0`` all through the step), as
-the MuJoCo step's first fallback; and it checks the step's end: a channel whose composite voltage
-there would put energy in takes the step again on its A part alone, one on its A part alone
-whose A part ends the step beyond +-V_max takes it again held at the limit (out of the damping
-matrix), and a held channel whose A signal there has its voltage's sign is held at 0 V instead.
-So ``V a <= 0`` at both ends of every step.
-(Checked at the start only, the law chattered at the step's rate: on the default slew it left
-the post-slew RMS within 2 % of hub-only while MuJoCo's end-checked step gave 31 %. Held at 0 V
-or at the limit from the step's start where the A part alone would do, it removed almost nothing
-on the 1 s slew: 0.99 of hub-only against MuJoCo's 0.93.)
+is beyond the budget against the A part). The end check's patch signals are the next step's
+start signals. The dissipative law takes a channel whose composite demand at the step's start
+would put energy in, or is beyond +-V_max, on its A part alone (its L gain out of the damping
+matrix: ``V a = -k_A a^2 <= 0`` all through the step), as the MuJoCo step's first fallback; and
+it checks the step's end: a channel whose composite voltage there would put energy in takes the
+step again on its A part alone, one on its A part alone whose A part ends the step beyond
++-V_max takes it again held at the limit (out of the damping matrix), and a held channel whose A
+signal there has its voltage's sign is held at 0 V instead. So ``V a <= 0`` at both ends of
+every step. (Checked at the start only, the law chattered at the step's rate: on the default
+slew it left the post-slew RMS within 2 % of hub-only while MuJoCo's end-checked step gave 31 %.
+Held at 0 V or at the limit from the step's start where the A part alone would do, it removed
+almost nothing on the 1 s slew: 0.99 of hub-only against MuJoCo's 0.93.)
 In ``prescribed`` mode the hub row is dropped and theta, theta', theta'' come from the profile.
 
 Rotating-frame term, implicit. ``theta'^2 Ms eta`` is stiffness-sized (Kane's 10 m link at
