@@ -606,10 +606,13 @@ def wire_law(model, sig, ex, law) -> "LPart":
     """Wire another PZT ``law`` into a model :func:`prepare` made (``flexsim view`` switches
     laws so): its A-type part as the actuators' velocity terms, the step's control sensitivity
     measured again (it depends on them: ``ex["gain"]`` is updated), and its L-type part as the
-    :class:`LPart` returned."""
+    :class:`LPart` returned. Every channel starts the new law free: a clip pattern carried over
+    from the old one could be a state the new law does not have (A-priority's doubled A part
+    under plain clipping)."""
     _set_a_part(model, sig, ex["c"], law)
     ex["gain"] = _ctrl_sensitivity(model, sig.pzt_actuator_ids)   # at rest: measured again
     ex["gain_q"] = np.zeros(len(sig.hinge_qpos))                   # where the link is
+    ex.pop("pattern", None)
     return LPart(model, sig, ex, law)
 
 

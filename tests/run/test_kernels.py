@@ -175,3 +175,21 @@ def test_planar_tip_deflection_is_the_last_node():
     q = rng.normal(0.0, 0.2, (7, 20))
     np.testing.assert_allclose(mj_sim.planar_tip_deflection(nodes, q),
                                mj_sim.planar_nodes(nodes, q)[:, -1, 1], rtol=0, atol=1e-15)
+
+
+def test_a_law_wired_in_starts_with_every_channel_free():
+    """``flexsim view`` switches laws with ``wire_law``: the clip pattern the old law left (here
+    A-priority's doubled A part on patch 1, a state plain clipping does not have) must not carry
+    over; the new law's first step then runs its own A part, not a doubled one."""
+    cfg = config.load(None, ["maneuver.rise_time_s=1", "sim.duration_s=0.01"])
+    a_prio = PztFeedback.from_config(cfg, "a_priority")
+    comp = PztFeedback.from_config(cfg, "composite")
+    model, data, sig, ex = mj_sim.prepare(cfg, a_prio)
+    mj_sim.LPart(model, sig, ex, a_prio).pattern[:] = [2, 0, 0]
+    l_part = mj_sim.wire_law(model, sig, ex, comp)
+    assert np.array_equal(l_part.pattern, np.zeros(3))
+    profile = maneuver.build(cfg)
+    mj_sim.step_once(model, data, sig, ex, comp, profile, l_part)
+    np.testing.assert_array_equal(model.actuator_biasprm[sig.pzt_actuator_ids, 2],
+                                  -comp.k_A / ex["c"])
+    assert np.array_equal(l_part.pattern, np.zeros(3))   # nothing clips on this first step
